@@ -1,0 +1,124 @@
+//! Parameters of the controller, validated once at construction.
+
+use crate::error::{Error, finite, non_negative, positive};
+use crate::real::lit;
+use crate::{Adaptation, Real, Switching};
+
+/// Gains of the sliding surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains<R> {
+    /// Proportional gain kp > 0 of sigma (eq. 11).
+    pub kp: R,
+    /// Integral gain ki > 0 of sigma (eq. 11).
+    pub ki: R,
+    /// Derivative gain kd > 0 of sigma (eq. 11); the law divides by kd g2 b.
+    pub kd: R,
+    /// Weight g1 > 0 of the error in s (eq. 4).
+    pub g1: R,
+    /// Weight g2 > 0 of the error rate in s (eq. 4); the law divides by kd g2 b.
+    pub g2: R,
+    /// Linear reaching gain gamma >= 0 (eq. 13).
+    pub gamma: R,
+    /// Finite-time reaching gain kappa >= 0 (eq. 13).
+    pub kappa: R,
+    /// Exponent 0 < eta < 1 of the finite-time reaching term (eq. 13, 21).
+    pub eta: R,
+}
+
+impl<R: Real> Gains<R> {
+    /// Section 4: kp 4, ki 2, kd 1, g1 5, g2 0.6, gamma 3, kappa 15, eta 3/5.
+    pub fn paper() -> Self {
+        Self {
+            kp: lit(4.0),
+            ki: lit(2.0),
+            kd: lit(1.0),
+            g1: lit(5.0),
+            g2: lit(0.6),
+            gamma: lit(3.0),
+            kappa: lit(15.0),
+            eta: lit(0.6),
+        }
+    }
+
+    /// Checks every bound documented on the fields.
+    pub fn validate(&self) -> Result<(), Error> {
+        positive(self.kp, "kp")?;
+        positive(self.ki, "ki")?;
+        positive(self.kd, "kd")?;
+        positive(self.g1, "g1")?;
+        positive(self.g2, "g2")?;
+        non_negative(self.gamma, "gamma")?;
+        non_negative(self.kappa, "kappa")?;
+        if !(finite(self.eta, "eta")? > R::zero() && self.eta < R::one()) {
+            return Err(Error::ExponentOutOfRange);
+        }
+        Ok(())
+    }
+}
+
+/// Everything that fixes the controller's behaviour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config<R> {
+    /// Surface, manifold and reaching gains.
+    pub gains: Gains<R>,
+    /// sgn or boundary-layer saturation in the chi term (eq. 13, 28).
+    pub switching: Switching<R>,
+    /// Known chi or adaptive chi^ (eq. 14, 22).
+    pub adaptation: Adaptation<R>,
+    /// T > 0: l(t) reaches zero at T after the first step (eq. 7). Not given in the paper.
+    pub terminal_time: R,
+    /// u(0), the control before the first step. Not given in the paper.
+    pub u0: R,
+    /// Optional output limit u_max > 0: |u| <= u_max, with u' held at 0 while it pushes past it.
+    pub output_limit: Option<R>,
+    /// A step fails with [`Error::SingularInputGain`] when |b(x, t)| < min_input_gain (> 0).
+    pub min_input_gain: R,
+}
+
+impl<R: Real> Config<R> {
+    /// The paper's Section 4 with the choices it leaves open: saturation Phi = 0.05, psi = 4.5,
+    /// chi^(0) = 0, u(0) = 0, no output limit, and the given terminal time T.
+    pub fn paper(terminal_time: R) -> Self {
+        Self {
+            gains: Gains::paper(),
+            switching: Switching::Saturation { phi: lit(0.05) },
+            adaptation: Adaptation::Adaptive { psi: lit(4.5), chi_hat0: R::zero() },
+            terminal_time,
+            u0: R::zero(),
+            output_limit: None,
+            min_input_gain: Self::default_min_input_gain(),
+        }
+    }
+
+    /// sqrt(machine epsilon): about 1.5e-8 in f64, 3.5e-4 in f32. Set a physical threshold for a
+    /// real plant: near it, u' grows like 1/b.
+    pub fn default_min_input_gain() -> R {
+        R::default_epsilon().sqrt()
+    }
+
+    /// Checks every bound documented on the fields.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.gains.validate()?;
+        if let Switching::Saturation { phi } = self.switching {
+            positive(phi, "phi")?;
+        }
+        match self.adaptation {
+            Adaptation::Fixed { chi } => {
+                non_negative(chi, "chi")?;
+            }
+            Adaptation::Adaptive { psi, chi_hat0 } => {
+                positive(psi, "psi")?;
+                non_negative(chi_hat0, "chi_hat0")?;
+            }
+        }
+        positive(self.terminal_time, "terminal_time")?;
+        finite(self.u0, "u0")?;
+        if let Some(limit) = self.output_limit {
+            if positive(limit, "output_limit")? < self.u0.abs() {
+                return Err(Error::InitialOutputOutsideLimit);
+            }
+        }
+        positive(self.min_input_gain, "min_input_gain")?;
+        Ok(())
+    }
+}

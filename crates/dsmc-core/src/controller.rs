@@ -1,0 +1,155 @@
+//! The controller a firmware loop calls once per sample.
+
+use crate::error::{Error, positive};
+use crate::law::{Measurement, Output, evaluate, initial_errors};
+use crate::real::all_finite;
+use crate::{Adaptation, Config, Model, Real, ReferenceValues, TerminalFunction};
+
+/// The controller's integrated states.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State<R> {
+    /// The control u, the integral of u'.
+    pub u: R,
+    /// The integral of s in sigma (eq. 11).
+    pub integral_s: R,
+    /// The switching gain chi^ (eq. 22), or the fixed chi.
+    pub chi_hat: R,
+}
+
+/// The terminal function and the time it was fixed at (the first step).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Start<R> {
+    /// Time of the first step: l is evaluated at t - t0.
+    pub t0: R,
+    /// l(t) fixed from e(t0), e'(t0), e''(t0).
+    pub terminal: TerminalFunction<R>,
+}
+
+/// The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
+///
+/// Size: the [`Config`] plus five scalars and the terminal coefficients (about 20 `R`s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Controller<R> {
+    config: Config<R>,
+    state: State<R>,
+    start: Option<Start<R>>,
+}
+
+impl<R: Real> Controller<R> {
+    /// A controller with validated parameters, in its initial state.
+    pub fn new(config: Config<R>) -> Result<Self, Error> {
+        config.validate()?;
+        Ok(Self { config, state: Self::initial_state(&config), start: None })
+    }
+
+    fn initial_state(config: &Config<R>) -> State<R> {
+        let chi_hat = match config.adaptation {
+            Adaptation::Fixed { chi } => chi,
+            Adaptation::Adaptive { chi_hat0, .. } => chi_hat0,
+        };
+        State { u: config.u0, integral_s: R::zero(), chi_hat }
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &Config<R> {
+        &self.config
+    }
+
+    /// The integrated states u, int(s), chi^.
+    pub fn state(&self) -> State<R> {
+        self.state
+    }
+
+    /// The terminal function and its start time, once the first step has fixed them.
+    pub fn start(&self) -> Option<Start<R>> {
+        self.start
+    }
+
+    /// Back to the initial state; the next step fixes a new terminal function.
+    pub fn reset(&mut self) {
+        self.state = Self::initial_state(&self.config);
+        self.start = None;
+    }
+
+    /// One sample: evaluates the law at the current state, then integrates u, int(s) and chi^ over
+    /// `dt` (explicit Euler, clamping u to the output limit) and returns the law's outputs with
+    /// `u` = u(t + dt), the control to hold until the next call.
+    ///
+    /// The first call fixes the terminal function from e, e', e'' at `m.t` (Assumption 1), so that
+    /// s = s' = sigma = 0 there. On any error the controller is left exactly as it was.
+    /// Cost: one [`evaluate`] and a few flops (plus one terminal-function fit on the first call).
+    pub fn step(
+        &mut self,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+    ) -> Result<Output<R>, Error> {
+        positive(dt, "dt")?;
+        let start = match self.start {
+            Some(start) => start,
+            None => self.start_at(m, reference, model)?,
+        };
+        let mut out = self.evaluate(&start, &self.state, m, reference, model)?;
+        let next = self.integrate(&self.state, &out, dt)?;
+        self.state = next;
+        self.start = Some(start);
+        out.u = next.u;
+        Ok(out)
+    }
+
+    /// The terminal function the first step at `m` would fix.
+    pub(crate) fn start_at(
+        &self,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<Start<R>, Error> {
+        let [e0, e1, e2] = initial_errors(self.config.u0, m, reference, model)?;
+        Ok(Start { t0: m.t, terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time) })
+    }
+
+    /// The law at an arbitrary state (for integrators that own the state, e.g. RK4).
+    pub(crate) fn evaluate(
+        &self,
+        start: &Start<R>,
+        state: &State<R>,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<Output<R>, Error> {
+        let tau = m.t - start.t0;
+        if tau < R::zero() {
+            return Err(Error::TimeBeforeStart);
+        }
+        evaluate(&self.config, &start.terminal, tau, state, m, reference, model)
+    }
+
+    /// `state` advanced by `h` along the rates of `rates`, u clamped to the output limit.
+    pub(crate) fn integrate(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
+        let next = State {
+            u: self.clamp(state.u + h * rates.u_dot),
+            integral_s: state.integral_s + h * rates.s,
+            chi_hat: state.chi_hat + h * rates.chi_hat_dot,
+        };
+        if all_finite([next.u, next.integral_s, next.chi_hat]) {
+            Ok(next)
+        } else {
+            Err(Error::Overflow("controller state"))
+        }
+    }
+
+    /// u clamped to [-u_max, u_max] when an output limit is set.
+    pub(crate) fn clamp(&self, u: R) -> R {
+        match self.config.output_limit {
+            Some(limit) => u.clamp(-limit, limit),
+            None => u,
+        }
+    }
+
+    /// Overwrites the integrated states and the start (after an external integrator ran).
+    pub(crate) fn commit(&mut self, state: State<R>, start: Start<R>) {
+        self.state = state;
+        self.start = Some(start);
+    }
+}

@@ -1,0 +1,73 @@
+//! Errors are values: no function of this crate panics.
+
+use core::fmt;
+
+/// Why a constructor or a step refused its input. A step that fails leaves the controller as it was.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Error {
+    /// A parameter or input is NaN or infinite.
+    NonFinite(&'static str),
+    /// A value that must be strictly positive is not (`> 0`).
+    NotPositive(&'static str),
+    /// A value that must be non-negative is negative (`>= 0`).
+    Negative(&'static str),
+    /// The exponent eta of the reaching law lies outside (0, 1) (eq. 21).
+    ExponentOutOfRange,
+    /// |u0| exceeds the output limit.
+    InitialOutputOutsideLimit,
+    /// |b(x, t)| is below `min_input_gain`: the law (13) divides by kd g2 b.
+    SingularInputGain,
+    /// Time went back before the controller's first step (the terminal function starts there).
+    TimeBeforeStart,
+    /// The step computed a non-finite value from finite inputs (overflow); nothing was changed.
+    Overflow(&'static str),
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NonFinite(name) => write!(f, "{name} is not finite (NaN or infinite)"),
+            Error::NotPositive(name) => write!(f, "{name} must be > 0"),
+            Error::Negative(name) => write!(f, "{name} must be >= 0"),
+            Error::ExponentOutOfRange => write!(f, "eta must lie in (0, 1) (eq. 21)"),
+            Error::InitialOutputOutsideLimit => write!(f, "|u0| must not exceed the output limit"),
+            Error::SingularInputGain => write!(
+                f,
+                "input gain b(x, t) is singular: |b| < min_input_gain, and the law divides by kd g2 b"
+            ),
+            Error::TimeBeforeStart => write!(f, "t lies before the controller's first step"),
+            Error::Overflow(name) => {
+                write!(f, "{name} overflowed to a non-finite value; the state was left unchanged")
+            }
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// `Ok(x)` when `x` is finite.
+pub(crate) fn finite<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::NonFinite(name))
+    }
+}
+
+/// `Ok(x)` when `x` is finite and `> 0`.
+pub(crate) fn positive<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
+    if finite(x, name)? > R::zero() {
+        Ok(x)
+    } else {
+        Err(Error::NotPositive(name))
+    }
+}
+
+/// `Ok(x)` when `x` is finite and `>= 0`.
+pub(crate) fn non_negative<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
+    if finite(x, name)? >= R::zero() {
+        Ok(x)
+    } else {
+        Err(Error::Negative(name))
+    }
+}

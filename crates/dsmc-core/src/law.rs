@@ -1,0 +1,167 @@
+//! The derivative-control law (13) / (23) as a pure function of parameters, controller state and
+//! inputs. [`crate::Controller::step`] integrates it once per sample; [`crate::simulate`] can
+//! integrate it by RK4 together with the plant. One law, two integrators.
+
+use crate::error::{Error, finite};
+use crate::manifold::{Errors, pid_manifold, surface, surface_rate};
+use crate::real::{all_finite, signed_power};
+use crate::{Adaptation, Config, Model, Real, ReferenceValues, State, TerminalFunction, TerminalValues};
+
+/// What the controller is told at one sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurement<R> {
+    /// Time t, s.
+    pub t: R,
+    /// Position x1.
+    pub x1: R,
+    /// Velocity x2.
+    pub x2: R,
+    /// Measured acceleration x2', if the system has one. `None` uses the nominal model f + b u
+    /// instead: then s' and f' miss the disturbance d, which the switching term must absorb.
+    pub acceleration: Option<R>,
+}
+
+/// Everything the law computes at one instant: u and the intermediates a user plots or debugs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Output<R> {
+    /// The control to apply from this instant: after [`crate::Controller::step`], the integrated
+    /// u(t + dt) (clamped to the output limit) that the actuator holds until the next step.
+    pub u: R,
+    /// u' as integrated: the law (13), or 0 while the output limit holds u.
+    pub u_dot: R,
+    /// Part of u' that cancels the nominal dynamics: -(kd g2 b)^-1 (kp s'_n + ki s + kd s''_n).
+    pub u_dot_equivalent: R,
+    /// Part of u' from the reaching law: -(kd g2 b)^-1 (kappa |sigma|^eta sgn(sigma) + gamma sigma).
+    pub u_dot_reaching: R,
+    /// Part of u' from the switching term: -(kd g2 b)^-1 chi sw(sigma).
+    pub u_dot_switching: R,
+    /// Tracking error e = x1 - x1d.
+    pub e: R,
+    /// Tracking error rate e' = x2 - x1d'.
+    pub e_dot: R,
+    /// The acceleration x2' used: measured, or the nominal f + b u.
+    pub acceleration: R,
+    /// The terminal function and its derivatives (eq. 7).
+    pub terminal: TerminalValues<R>,
+    /// Dynamic sliding surface s (eq. 4).
+    pub s: R,
+    /// Its derivative s' (eq. 16).
+    pub s_dot: R,
+    /// PID sliding manifold sigma (eq. 11).
+    pub sigma: R,
+    /// The switching gain used: chi (fixed) or chi^ (adaptive).
+    pub chi_hat: R,
+    /// chi^' = psi |sigma| (eq. 22); 0 for a fixed chi or while the output limit holds u.
+    pub chi_hat_dot: R,
+    /// `true` while the output limit holds u (anti-windup active).
+    pub saturated: bool,
+}
+
+/// Evaluates the law (13) / (23) at time `tau` since the start, for the state `state`.
+///
+/// With e'' = x2' - x1d'', s' from eq. (16), and the nominal s'_n, s''_n (d = 0):
+/// u' = -(kd g2 b)^-1 { kp s'_n + ki s + kd [g1 (f + b u - x1d'' - l'') + g2 (f' + b' u - x1d''' - l''')]
+///      + kappa |sigma|^eta sgn(sigma) + gamma sigma + chi sw(sigma) },
+/// the factor kd and the terms x1d''', l''' as derived (NOTES.md), not as printed; f', b' are total
+/// derivatives from the model's partials and the acceleration used.
+///
+/// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
+/// `powf` (a `sqrt` for eta = 1/2), two divisions; no allocation.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate<R: Real>(
+    config: &Config<R>,
+    terminal: &TerminalFunction<R>,
+    tau: R,
+    state: &State<R>,
+    m: &Measurement<R>,
+    reference: &ReferenceValues<R>,
+    model: &Model<R>,
+) -> Result<Output<R>, Error> {
+    check_inputs(m, reference, model)?;
+    if model.b.abs() < config.min_input_gain {
+        return Err(Error::SingularInputGain);
+    }
+    let g = &config.gains;
+    let State { u, integral_s, chi_hat } = *state;
+
+    let nominal = model.nominal_acceleration(u);
+    let acceleration = m.acceleration.unwrap_or(nominal);
+    let err = Errors { e: m.x1 - reference.r, e1: m.x2 - reference.r1, e2: acceleration - reference.r2 };
+    let l = terminal.eval(tau);
+    let s = surface(g.g1, g.g2, &err, &l);
+    let s_dot = surface_rate(g.g1, g.g2, &err, &l);
+    let sigma = pid_manifold(g.kp, g.ki, g.kd, s, integral_s, s_dot);
+
+    // Nominal s' and s'' without the b u' term (d = 0): what the law cancels.
+    let nominal_err = Errors { e2: nominal - reference.r2, ..err };
+    let s_dot_nominal = surface_rate(g.g1, g.g2, &nominal_err, &l);
+    let f_dot = model.df_dx1 * m.x2 + model.df_dx2 * acceleration + model.df_dt;
+    let b_dot = model.db_dx1 * m.x2 + model.db_dx2 * acceleration + model.db_dt;
+    let s_ddot_nominal = g.g1 * (nominal_err.e2 - l.l2) + g.g2 * (f_dot + b_dot * u - reference.r3 - l.l3);
+
+    let equivalent = g.kp * s_dot_nominal + g.ki * s + g.kd * s_ddot_nominal;
+    let reaching = g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma;
+    let switching = chi_hat * config.switching.apply(sigma);
+    let gain = -R::one() / (g.kd * g.g2 * model.b);
+    let (u_dot_equivalent, u_dot_reaching, u_dot_switching) = (gain * equivalent, gain * reaching, gain * switching);
+    let law = u_dot_equivalent + u_dot_reaching + u_dot_switching;
+
+    let saturated = config
+        .output_limit
+        .is_some_and(|limit| (u >= limit && law > R::zero()) || (u <= -limit && law < R::zero()));
+    let chi_hat_dot = match config.adaptation {
+        Adaptation::Adaptive { psi, .. } if !saturated => psi * sigma.abs(),
+        _ => R::zero(),
+    };
+    let out = Output {
+        u,
+        u_dot: if saturated { R::zero() } else { law },
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e: err.e,
+        e_dot: err.e1,
+        acceleration,
+        terminal: l,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+    };
+    if !all_finite([law, s, s_dot, sigma, chi_hat_dot, l.l, l.l1, l.l2, l.l3]) {
+        return Err(Error::Overflow("u'"));
+    }
+    Ok(out)
+}
+
+/// Rejects a non-finite measurement, reference or model value, naming it.
+fn check_inputs<R: Real>(m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<(), Error> {
+    finite(m.t, "t")?;
+    finite(m.x1, "x1")?;
+    finite(m.x2, "x2")?;
+    if let Some(a) = m.acceleration {
+        finite(a, "acceleration")?;
+    }
+    if !all_finite([r.r, r.r1, r.r2, r.r3]) {
+        return Err(Error::NonFinite("reference"));
+    }
+    if !all_finite(model.values()) {
+        return Err(Error::NonFinite("model (f, b or a partial derivative)"));
+    }
+    Ok(())
+}
+
+/// The initial errors e(0), e'(0), e''(0) that fix the terminal function (Assumption 1).
+pub(crate) fn initial_errors<R: Real>(
+    u0: R,
+    m: &Measurement<R>,
+    reference: &ReferenceValues<R>,
+    model: &Model<R>,
+) -> Result<[R; 3], Error> {
+    check_inputs(m, reference, model)?;
+    let acceleration = m.acceleration.unwrap_or(model.nominal_acceleration(u0));
+    let errors = [m.x1 - reference.r, m.x2 - reference.r1, acceleration - reference.r2];
+    if all_finite(errors) { Ok(errors) } else { Err(Error::Overflow("initial error")) }
+}

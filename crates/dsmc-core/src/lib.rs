@@ -1,0 +1,30 @@
+#![doc = include_str!("../README.md")]
+#![cfg_attr(not(feature = "std"), no_std)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!("dsmc-core needs a math backend: enable the `std` feature (host) or `libm` (no_std targets)");
+
+pub mod adaptation;
+pub mod config;
+pub mod controller;
+pub mod error;
+pub mod law;
+pub mod manifold;
+pub mod plant;
+pub mod real;
+pub mod reference;
+pub mod sim;
+pub mod switching;
+pub mod terminal;
+
+pub use adaptation::Adaptation;
+pub use config::{Config, Gains};
+pub use controller::{Controller, State};
+pub use error::Error;
+pub use law::{Measurement, Output};
+pub use plant::{InvertedPendulum, Model, Plant};
+pub use real::Real;
+pub use reference::{Reference, ReferenceValues, Sine};
+pub use sim::{AccelerationSource, Mode, Sample, SimConfig, SimError, simulate};
+pub use switching::Switching;
+pub use terminal::{TerminalFunction, TerminalValues};

@@ -1,0 +1,51 @@
+//! Plants x1' = x2, x2' = f(x, t) + b(x, t) u + d(x, t) (eq. 2): the nominal model the controller
+//! uses, and the true acceleration a simulator integrates.
+
+mod pendulum;
+
+pub use pendulum::{Disturbance, InvertedPendulum};
+
+/// The nominal model at one (x, t): f, b and their first partial derivatives.
+///
+/// The law (13) needs the total derivatives f' = df/dx1 x2 + df/dx2 x2' + df/dt (likewise b');
+/// the controller forms them from these partials and the acceleration it was given.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Model<R> {
+    /// f(x, t).
+    pub f: R,
+    /// b(x, t), the input gain.
+    pub b: R,
+    /// df/dx1.
+    pub df_dx1: R,
+    /// df/dx2.
+    pub df_dx2: R,
+    /// df/dt.
+    pub df_dt: R,
+    /// db/dx1.
+    pub db_dx1: R,
+    /// db/dx2.
+    pub db_dx2: R,
+    /// db/dt.
+    pub db_dt: R,
+}
+
+impl<R: crate::Real> Model<R> {
+    /// The nominal acceleration f + b u (eq. 2 with d = 0).
+    #[inline(always)]
+    pub fn nominal_acceleration(&self, u: R) -> R {
+        self.f + self.b * u
+    }
+
+    /// All eight values, in field order (for validation).
+    pub(crate) fn values(&self) -> [R; 8] {
+        [self.f, self.b, self.df_dx1, self.df_dx2, self.df_dt, self.db_dx1, self.db_dx2, self.db_dt]
+    }
+}
+
+/// A second-order plant as eq. (2) describes it.
+pub trait Plant<R> {
+    /// The nominal model f, b and partials at state (x1, x2) and time t.
+    fn model(&self, t: R, x1: R, x2: R) -> Model<R>;
+    /// The true acceleration x2' = f + b u + d(x, t, u), disturbance included (for simulation).
+    fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R;
+}

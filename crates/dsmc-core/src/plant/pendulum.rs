@@ -1,0 +1,117 @@
+//! The inverted pendulum of eq. (29) (the cart-pole of Barto, Sutton and Anderson) with the
+//! disturbance of Section 4.
+
+use super::{Model, Plant};
+use crate::Real;
+use crate::real::lit;
+
+/// d(x, t) = state cos(x1) + time cos(time_freq t) + input sin(input_freq t) u (Section 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance<R> {
+    /// Amplitude of the cos(x1) term (paper: 0.3).
+    pub state_amp: R,
+    /// Amplitude of the time-varying term (paper: 0.2).
+    pub time_amp: R,
+    /// Angular frequency of the time-varying term, rad/s (paper: pi).
+    pub time_freq: R,
+    /// Amplitude of the input-gain uncertainty (paper: 0.1).
+    pub input_amp: R,
+    /// Angular frequency of the input-gain uncertainty, rad/s (paper: 1.5).
+    pub input_freq: R,
+}
+
+impl<R: Real> Disturbance<R> {
+    /// The paper's d = 0.3 cos(x1) + 0.2 cos(pi t) + 0.1 sin(1.5 t) u.
+    pub fn paper() -> Self {
+        Self {
+            state_amp: lit(0.3),
+            time_amp: lit(0.2),
+            time_freq: R::pi(),
+            input_amp: lit(0.1),
+            input_freq: lit(1.5),
+        }
+    }
+
+    /// No disturbance.
+    pub fn none() -> Self {
+        Self {
+            state_amp: R::zero(),
+            time_amp: R::zero(),
+            time_freq: R::zero(),
+            input_amp: R::zero(),
+            input_freq: R::zero(),
+        }
+    }
+
+    /// d(x1, t, u). Cost: three transcendental calls.
+    #[inline]
+    pub fn eval(&self, t: R, x1: R, u: R) -> R {
+        self.state_amp * x1.cos()
+            + self.time_amp * (self.time_freq * t).cos()
+            + self.input_amp * (self.input_freq * t).sin() * u
+    }
+}
+
+/// The inverted pendulum of eq. (29): x1 the angle from upright (rad), x2 its rate, u the force (N).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InvertedPendulum<R> {
+    /// Cart mass m_c, kg (paper: 1).
+    pub cart_mass: R,
+    /// Pole mass m_p, kg (paper: 0.1).
+    pub pole_mass: R,
+    /// Pole half-length l_p, m (paper: 0.5).
+    pub half_length: R,
+    /// Gravity g, m/s^2 (paper: 9.8).
+    pub gravity: R,
+    /// The disturbance added to the true acceleration (not to the model).
+    pub disturbance: Disturbance<R>,
+}
+
+impl<R: Real> InvertedPendulum<R> {
+    /// The paper's pendulum and disturbance (Section 4).
+    pub fn paper() -> Self {
+        Self {
+            cart_mass: lit(1.0),
+            pole_mass: lit(0.1),
+            half_length: lit(0.5),
+            gravity: lit(9.8),
+            disturbance: Disturbance::paper(),
+        }
+    }
+}
+
+impl<R: Real> Plant<R> for InvertedPendulum<R> {
+    /// f, b of eq. (29) and their analytic partials (df/dt = db/dt = db/dx2 = 0).
+    /// Cost: one sin_cos, two divisions, about 30 flops.
+    #[inline]
+    fn model(&self, _t: R, x1: R, x2: R) -> Model<R> {
+        let (sin, cos) = x1.sin_cos();
+        let total = self.cart_mass + self.pole_mass;
+        let ml = self.pole_mass * self.half_length;
+        // D = l_p (4/3 (m_c + m_p) - m_p cos^2 x1), D' = dD/dx1 = 2 m_p l_p sin x1 cos x1.
+        let denom = self.half_length * (lit::<R>(4.0 / 3.0) * total - self.pole_mass * cos * cos);
+        let ddenom = lit::<R>(2.0) * ml * sin * cos;
+        let inv = R::one() / denom;
+        // f = N / D with N = g (m_c + m_p) sin x1 - m_p l_p x2^2 sin x1 cos x1.
+        let numer = self.gravity * total * sin - ml * x2 * x2 * sin * cos;
+        let dnumer = self.gravity * total * cos - ml * x2 * x2 * (cos * cos - sin * sin);
+        let f = numer * inv;
+        let b = cos * inv;
+        Model {
+            f,
+            b,
+            df_dx1: (dnumer - f * ddenom) * inv,
+            df_dx2: -lit::<R>(2.0) * ml * x2 * sin * cos * inv,
+            df_dt: R::zero(),
+            db_dx1: (-sin - b * ddenom) * inv,
+            db_dx2: R::zero(),
+            db_dt: R::zero(),
+        }
+    }
+
+    /// f + b u + d(x, t, u).
+    #[inline]
+    fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R {
+        self.model(t, x1, x2).nominal_acceleration(u) + self.disturbance.eval(t, x1, u)
+    }
+}

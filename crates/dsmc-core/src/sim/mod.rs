@@ -1,0 +1,225 @@
+//! Closed-loop simulation over a fixed step, in two modes that share one implementation of the law.
+//!
+//! - [`Mode::Continuous`]: plant and controller states (x1, x2, u, int(s), chi^) integrated together
+//!   by RK4 — the paper's continuous-time setting.
+//! - [`Mode::Sampled`]: [`Controller::step`] every sample, as firmware runs it; the plant integrated by
+//!   RK4 between samples with u held.
+//!
+//! Nothing is allocated: each sample goes to the caller's closure.
+
+mod rk4;
+
+pub use rk4::{rk4, rk4_from_k1};
+
+use crate::error::{Error, positive};
+use crate::real::lit;
+use crate::{Controller, Measurement, Output, Plant, Real, Reference, ReferenceValues, State};
+
+/// How the controller states are integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Controller and plant integrated together by RK4 at dt (the paper's setting).
+    Continuous,
+    /// The controller steps every dt; the plant takes `plant_substeps` RK4 steps per sample with u held.
+    Sampled {
+        /// RK4 steps of the plant per control sample, >= 1.
+        plant_substeps: u32,
+    },
+}
+
+/// Where the controller's x2' comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelerationSource {
+    /// The plant's true acceleration, disturbance included (an ideal accelerometer).
+    Measured,
+    /// The nominal model f + b u: no extra sensor, but s' and f' then miss d.
+    Nominal,
+}
+
+/// A fixed-step simulation: t0, t0 + dt, ..., t0 + steps dt.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig<R> {
+    /// Start time, s.
+    pub t0: R,
+    /// Step (the sampling period in sampled mode) > 0, s.
+    pub dt: R,
+    /// Number of steps; `steps + 1` samples are recorded.
+    pub steps: usize,
+    /// Integration mode.
+    pub mode: Mode,
+    /// Acceleration source of the controller.
+    pub acceleration: AccelerationSource,
+}
+
+impl<R: Real> SimConfig<R> {
+    /// From t = 0 to `t_final` (rounded to whole steps) with step `dt`.
+    pub fn over(t_final: R, dt: R, mode: Mode, acceleration: AccelerationSource) -> Result<Self, Error> {
+        positive(dt, "dt")?;
+        positive(t_final, "t_final")?;
+        let ratio: f64 = nalgebra::try_convert(t_final / dt).ok_or(Error::NonFinite("t_final / dt"))?;
+        if !(ratio < 1e15) {
+            return Err(Error::Overflow("t_final / dt"));
+        }
+        Ok(Self { t0: R::zero(), dt, steps: (ratio + 0.5) as usize, mode, acceleration })
+    }
+}
+
+/// One recorded instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample<R> {
+    /// Time, s.
+    pub t: R,
+    /// Plant position x1.
+    pub x1: R,
+    /// Plant velocity x2.
+    pub x2: R,
+    /// The reference at t.
+    pub reference: ReferenceValues<R>,
+    /// The law's outputs at t (in sampled mode, `u` is the value held over [t, t + dt]).
+    pub output: Output<R>,
+}
+
+/// A simulation that stopped: the controller's error and where it happened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimError<R> {
+    /// Index of the step that failed.
+    pub step: usize,
+    /// Its time, s.
+    pub t: R,
+    /// What went wrong.
+    pub error: Error,
+}
+
+impl<R: core::fmt::Display> core::fmt::Display for SimError<R> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "simulation stopped at step {} (t = {}): {}", self.step, self.t, self.error)
+    }
+}
+
+impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R> {}
+
+/// Runs the closed loop from plant state `x0`, calling `record` for each of the `steps + 1` samples,
+/// and returns the final plant state. The controller continues from its current state (a fresh one
+/// starts its terminal function at `config.t0`) and holds the final state afterwards.
+///
+/// Cost per step: continuous, four law and plant evaluations; sampled, one law and
+/// 4 `plant_substeps` plant evaluations. No allocation.
+pub fn simulate<R: Real, P: Plant<R>, F: Reference<R>>(
+    controller: &mut Controller<R>,
+    plant: &P,
+    reference: &F,
+    x0: [R; 2],
+    config: &SimConfig<R>,
+    record: impl FnMut(&Sample<R>),
+) -> Result<[R; 2], SimError<R>> {
+    let fail = |step: usize, t: R| move |error: Error| SimError { step, t, error };
+    positive(config.dt, "dt").map_err(fail(0, config.t0))?;
+    match config.mode {
+        Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
+        Mode::Sampled { plant_substeps } => {
+            if plant_substeps == 0 {
+                return Err(fail(0, config.t0)(Error::NotPositive("plant_substeps")));
+            }
+            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+        }
+    }
+}
+
+/// The controller's view of the plant at (t, x) with input u: measurement and nominal model.
+fn observe<R: Real, P: Plant<R>>(
+    plant: &P,
+    source: AccelerationSource,
+    t: R,
+    x: &[R; 2],
+    u: R,
+) -> (Measurement<R>, crate::Model<R>, R) {
+    let true_acceleration = plant.acceleration(t, x[0], x[1], u);
+    let acceleration = match source {
+        AccelerationSource::Measured => Some(true_acceleration),
+        AccelerationSource::Nominal => None,
+    };
+    (Measurement { t, x1: x[0], x2: x[1], acceleration }, plant.model(t, x[0], x[1]), true_acceleration)
+}
+
+fn time_of<R: Real>(config: &SimConfig<R>, k: usize) -> R {
+    config.t0 + lit::<R>(k as f64) * config.dt
+}
+
+fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
+    controller: &mut Controller<R>,
+    plant: &P,
+    reference: &F,
+    x0: [R; 2],
+    config: &SimConfig<R>,
+    plant_substeps: u32,
+    mut record: impl FnMut(&Sample<R>),
+) -> Result<[R; 2], SimError<R>> {
+    let h = config.dt / lit::<R>(f64::from(plant_substeps));
+    let mut x = x0;
+    for k in 0..=config.steps {
+        let t = time_of(config, k);
+        let r = reference.at(t);
+        let (m, model, _) = observe(plant, config.acceleration, t, &x, controller.state().u);
+        let output = controller.step(&m, &r, &model, config.dt).map_err(|error| SimError { step: k, t, error })?;
+        record(&Sample { t, x1: x[0], x2: x[1], reference: r, output });
+        if k == config.steps {
+            break;
+        }
+        let u = output.u;
+        for j in 0..plant_substeps {
+            let tj = t + lit::<R>(f64::from(j)) * h;
+            x = rk4(tj, &x, h, |t, x| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]))
+                .map_err(|error| SimError { step: k, t, error })?;
+        }
+    }
+    Ok(x)
+}
+
+/// Joint state (x1, x2, u, int(s), chi^) of the continuous closed loop.
+type Joint<R> = [R; 5];
+
+fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
+    controller: &mut Controller<R>,
+    plant: &P,
+    reference: &F,
+    x0: [R; 2],
+    config: &SimConfig<R>,
+    mut record: impl FnMut(&Sample<R>),
+) -> Result<[R; 2], SimError<R>> {
+    let source = config.acceleration;
+    let start = match controller.start() {
+        Some(start) => start,
+        None => {
+            let t = config.t0;
+            let (m, model, _) = observe(plant, source, t, &x0, controller.state().u);
+            controller.start_at(&m, &reference.at(t), &model).map_err(|error| SimError { step: 0, t, error })?
+        }
+    };
+    let ctrl = &*controller;
+    let rhs = |t: R, z: &Joint<R>| -> Result<(Joint<R>, Output<R>, ReferenceValues<R>), Error> {
+        let state = State { u: z[2], integral_s: z[3], chi_hat: z[4] };
+        let x = [z[0], z[1]];
+        let r = reference.at(t);
+        let (m, model, true_acceleration) = observe(plant, source, t, &x, state.u);
+        let out = ctrl.evaluate(&start, &state, &m, &r, &model)?;
+        Ok(([z[1], true_acceleration, out.u_dot, out.s, out.chi_hat_dot], out, r))
+    };
+    let s0 = controller.state();
+    let mut z: Joint<R> = [x0[0], x0[1], s0.u, s0.integral_s, s0.chi_hat];
+    for k in 0..=config.steps {
+        let t = time_of(config, k);
+        let fail = |error| SimError { step: k, t, error };
+        let (k1, output, r) = rhs(t, &z).map_err(fail)?;
+        record(&Sample { t, x1: z[0], x2: z[1], reference: r, output });
+        if k == config.steps {
+            break;
+        }
+        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d)).map_err(fail)?;
+        z[2] = ctrl.clamp(z[2]);
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(fail(Error::Overflow("closed-loop state")));
+        }
+    }
+    controller.commit(State { u: z[2], integral_s: z[3], chi_hat: z[4] }, start);
+    Ok([z[0], z[1]])
+}

@@ -1,0 +1,84 @@
+//! The terminal function l(t) of eq. (7)-(10): a quintic that starts at the initial error and its
+//! first two derivatives and reaches zero, with zero slope and curvature, at the terminal time T.
+
+use crate::Real;
+use crate::real::lit;
+
+/// The coefficients a_ij of eq. (7), row i for t^(3+i), column j for e0, e0', e0''.
+///
+/// They solve (8)-(10), which make l(T) = l'(T) = l''(T) = 0 (the tests solve the systems anew).
+pub const COEFFICIENTS: [[f64; 3]; 3] = [[-10.0, -6.0, -1.5], [15.0, 8.0, 1.5], [-6.0, -3.0, -0.5]];
+
+/// l and its first three time derivatives at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TerminalValues<R> {
+    /// l(t).
+    pub l: R,
+    /// l'(t).
+    pub l1: R,
+    /// l''(t).
+    pub l2: R,
+    /// l'''(t), needed by the derivative law (13).
+    pub l3: R,
+}
+
+/// The terminal function of eq. (7), fixed from the initial error e0, e0', e0'' and the time T.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerminalFunction<R> {
+    terminal_time: R,
+    /// Polynomial coefficients c0..c5 of l(t) = sum c_k t^k on [0, T].
+    c: [R; 6],
+}
+
+impl<R: Real> TerminalFunction<R> {
+    /// Builds l(t) of eq. (7) for initial errors `e0`, `e0_dot`, `e0_ddot` and T = `terminal_time`.
+    ///
+    /// The caller guarantees finite values and T > 0 ([`crate::Config`] validates T).
+    /// Cost: about 20 flops, one division.
+    pub fn new(e0: R, e0_dot: R, e0_ddot: R, terminal_time: R) -> Self {
+        let t = terminal_time;
+        let inv = R::one() / t;
+        // Scale e0^(j) by T^j so that every row of eq. (7) reads (a_i0 e0 + a_i1 T e0' + a_i2 T^2 e0'') / T^(3+i).
+        let scaled = [e0, e0_dot * t, e0_ddot * t * t];
+        let row = |i: usize| -> R {
+            COEFFICIENTS[i]
+                .iter()
+                .zip(scaled)
+                .fold(R::zero(), |acc, (&a, x)| acc + lit::<R>(a) * x)
+        };
+        let inv3 = inv * inv * inv;
+        Self {
+            terminal_time: t,
+            c: [
+                e0,
+                e0_dot,
+                e0_ddot * lit(0.5),
+                row(0) * inv3,
+                row(1) * inv3 * inv,
+                row(2) * inv3 * inv * inv,
+            ],
+        }
+    }
+
+    /// The terminal time T.
+    pub fn terminal_time(&self) -> R {
+        self.terminal_time
+    }
+
+    /// l, l', l'', l''' at `tau` (time since the start); all zero for `tau >= T`.
+    ///
+    /// Cost: about 25 flops (Horner), no branch beyond the comparison with T.
+    #[inline]
+    pub fn eval(&self, tau: R) -> TerminalValues<R> {
+        if tau >= self.terminal_time {
+            return TerminalValues { l: R::zero(), l1: R::zero(), l2: R::zero(), l3: R::zero() };
+        }
+        let [c0, c1, c2, c3, c4, c5] = self.c;
+        let n = |k: f64| lit::<R>(k);
+        let l = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))));
+        let l1 = c1 + tau * (n(2.0) * c2 + tau * (n(3.0) * c3 + tau * (n(4.0) * c4 + tau * n(5.0) * c5)));
+        let l2 = n(2.0) * c2 + tau * (n(6.0) * c3 + tau * (n(12.0) * c4 + tau * n(20.0) * c5));
+        let l3 = n(6.0) * c3 + tau * (n(24.0) * c4 + tau * n(60.0) * c5);
+        TerminalValues { l, l1, l2, l3 }
+    }
+}
