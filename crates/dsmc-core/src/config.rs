@@ -82,7 +82,10 @@ impl<R: Real> Config<R> {
         Self {
             gains: Gains::paper(),
             switching: Switching::Saturation { phi: lit(0.05) },
-            adaptation: Adaptation::Adaptive { psi: lit(4.5), chi_hat0: R::zero() },
+            adaptation: Adaptation::Adaptive {
+                psi: lit(4.5),
+                chi_hat0: R::zero(),
+            },
             terminal_time,
             u0: R::zero(),
             output_limit: None,
@@ -113,10 +116,10 @@ impl<R: Real> Config<R> {
         }
         positive(self.terminal_time, "terminal_time")?;
         finite(self.u0, "u0")?;
-        if let Some(limit) = self.output_limit {
-            if positive(limit, "output_limit")? < self.u0.abs() {
-                return Err(Error::InitialOutputOutsideLimit);
-            }
+        if let Some(limit) = self.output_limit
+            && positive(limit, "output_limit")? < self.u0.abs()
+        {
+            return Err(Error::InitialOutputOutsideLimit);
         }
         positive(self.min_input_gain, "min_input_gain")?;
         Ok(())

@@ -39,7 +39,11 @@ impl<R: Real> Controller<R> {
     /// A controller with validated parameters, in its initial state.
     pub fn new(config: Config<R>) -> Result<Self, Error> {
         config.validate()?;
-        Ok(Self { config, state: Self::initial_state(&config), start: None })
+        Ok(Self {
+            config,
+            state: Self::initial_state(&config),
+            start: None,
+        })
     }
 
     fn initial_state(config: &Config<R>) -> State<R> {
@@ -47,7 +51,11 @@ impl<R: Real> Controller<R> {
             Adaptation::Fixed { chi } => chi,
             Adaptation::Adaptive { chi_hat0, .. } => chi_hat0,
         };
-        State { u: config.u0, integral_s: R::zero(), chi_hat }
+        State {
+            u: config.u0,
+            integral_s: R::zero(),
+            chi_hat,
+        }
     }
 
     /// The parameters.
@@ -106,7 +114,10 @@ impl<R: Real> Controller<R> {
         model: &Model<R>,
     ) -> Result<Start<R>, Error> {
         let [e0, e1, e2] = initial_errors(self.config.u0, m, reference, model)?;
-        Ok(Start { t0: m.t, terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time) })
+        Ok(Start {
+            t0: m.t,
+            terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time),
+        })
     }
 
     /// The law at an arbitrary state (for integrators that own the state, e.g. RK4).
@@ -122,11 +133,24 @@ impl<R: Real> Controller<R> {
         if tau < R::zero() {
             return Err(Error::TimeBeforeStart);
         }
-        evaluate(&self.config, &start.terminal, tau, state, m, reference, model)
+        evaluate(
+            &self.config,
+            &start.terminal,
+            tau,
+            state,
+            m,
+            reference,
+            model,
+        )
     }
 
     /// `state` advanced by `h` along the rates of `rates`, u clamped to the output limit.
-    pub(crate) fn integrate(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
+    pub(crate) fn integrate(
+        &self,
+        state: &State<R>,
+        rates: &Output<R>,
+        h: R,
+    ) -> Result<State<R>, Error> {
         let next = State {
             u: self.clamp(state.u + h * rates.u_dot),
             integral_s: state.integral_s + h * rates.s,

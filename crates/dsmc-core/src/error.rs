@@ -37,7 +37,10 @@ impl fmt::Display for Error {
             ),
             Error::TimeBeforeStart => write!(f, "t lies before the controller's first step"),
             Error::Overflow(name) => {
-                write!(f, "{name} overflowed to a non-finite value; the state was left unchanged")
+                write!(
+                    f,
+                    "{name} overflowed to a non-finite value; the state was left unchanged"
+                )
             }
         }
     }

@@ -5,7 +5,9 @@
 use crate::error::{Error, finite};
 use crate::manifold::{Errors, pid_manifold, surface, surface_rate};
 use crate::real::{all_finite, signed_power};
-use crate::{Adaptation, Config, Model, Real, ReferenceValues, State, TerminalFunction, TerminalValues};
+use crate::{
+    Adaptation, Config, Model, Real, ReferenceValues, State, TerminalFunction, TerminalValues,
+};
 
 /// What the controller is told at one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -82,28 +84,41 @@ pub fn evaluate<R: Real>(
         return Err(Error::SingularInputGain);
     }
     let g = &config.gains;
-    let State { u, integral_s, chi_hat } = *state;
+    let State {
+        u,
+        integral_s,
+        chi_hat,
+    } = *state;
 
     let nominal = model.nominal_acceleration(u);
     let acceleration = m.acceleration.unwrap_or(nominal);
-    let err = Errors { e: m.x1 - reference.r, e1: m.x2 - reference.r1, e2: acceleration - reference.r2 };
+    let err = Errors {
+        e: m.x1 - reference.r,
+        e1: m.x2 - reference.r1,
+        e2: acceleration - reference.r2,
+    };
     let l = terminal.eval(tau);
     let s = surface(g.g1, g.g2, &err, &l);
     let s_dot = surface_rate(g.g1, g.g2, &err, &l);
     let sigma = pid_manifold(g.kp, g.ki, g.kd, s, integral_s, s_dot);
 
     // Nominal s' and s'' without the b u' term (d = 0): what the law cancels.
-    let nominal_err = Errors { e2: nominal - reference.r2, ..err };
+    let nominal_err = Errors {
+        e2: nominal - reference.r2,
+        ..err
+    };
     let s_dot_nominal = surface_rate(g.g1, g.g2, &nominal_err, &l);
     let f_dot = model.df_dx1 * m.x2 + model.df_dx2 * acceleration + model.df_dt;
     let b_dot = model.db_dx1 * m.x2 + model.db_dx2 * acceleration + model.db_dt;
-    let s_ddot_nominal = g.g1 * (nominal_err.e2 - l.l2) + g.g2 * (f_dot + b_dot * u - reference.r3 - l.l3);
+    let s_ddot_nominal =
+        g.g1 * (nominal_err.e2 - l.l2) + g.g2 * (f_dot + b_dot * u - reference.r3 - l.l3);
 
     let equivalent = g.kp * s_dot_nominal + g.ki * s + g.kd * s_ddot_nominal;
     let reaching = g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma;
     let switching = chi_hat * config.switching.apply(sigma);
     let gain = -R::one() / (g.kd * g.g2 * model.b);
-    let (u_dot_equivalent, u_dot_reaching, u_dot_switching) = (gain * equivalent, gain * reaching, gain * switching);
+    let (u_dot_equivalent, u_dot_reaching, u_dot_switching) =
+        (gain * equivalent, gain * reaching, gain * switching);
     let law = u_dot_equivalent + u_dot_reaching + u_dot_switching;
 
     let saturated = config
@@ -137,7 +152,11 @@ pub fn evaluate<R: Real>(
 }
 
 /// Rejects a non-finite measurement, reference or model value, naming it.
-fn check_inputs<R: Real>(m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<(), Error> {
+fn check_inputs<R: Real>(
+    m: &Measurement<R>,
+    r: &ReferenceValues<R>,
+    model: &Model<R>,
+) -> Result<(), Error> {
     finite(m.t, "t")?;
     finite(m.x1, "x1")?;
     finite(m.x2, "x2")?;
@@ -162,6 +181,14 @@ pub(crate) fn initial_errors<R: Real>(
 ) -> Result<[R; 3], Error> {
     check_inputs(m, reference, model)?;
     let acceleration = m.acceleration.unwrap_or(model.nominal_acceleration(u0));
-    let errors = [m.x1 - reference.r, m.x2 - reference.r1, acceleration - reference.r2];
-    if all_finite(errors) { Ok(errors) } else { Err(Error::Overflow("initial error")) }
+    let errors = [
+        m.x1 - reference.r,
+        m.x2 - reference.r1,
+        acceleration - reference.r2,
+    ];
+    if all_finite(errors) {
+        Ok(errors)
+    } else {
+        Err(Error::Overflow("initial error"))
+    }
 }

@@ -53,14 +53,26 @@ pub struct SimConfig<R> {
 
 impl<R: Real> SimConfig<R> {
     /// From t = 0 to `t_final` (rounded to whole steps) with step `dt`.
-    pub fn over(t_final: R, dt: R, mode: Mode, acceleration: AccelerationSource) -> Result<Self, Error> {
+    pub fn over(
+        t_final: R,
+        dt: R,
+        mode: Mode,
+        acceleration: AccelerationSource,
+    ) -> Result<Self, Error> {
         positive(dt, "dt")?;
         positive(t_final, "t_final")?;
-        let ratio: f64 = nalgebra::try_convert(t_final / dt).ok_or(Error::NonFinite("t_final / dt"))?;
-        if !(ratio < 1e15) {
+        let ratio: f64 =
+            nalgebra::try_convert(t_final / dt).ok_or(Error::NonFinite("t_final / dt"))?;
+        if ratio.is_nan() || ratio >= 1e15 {
             return Err(Error::Overflow("t_final / dt"));
         }
-        Ok(Self { t0: R::zero(), dt, steps: (ratio + 0.5) as usize, mode, acceleration })
+        Ok(Self {
+            t0: R::zero(),
+            dt,
+            steps: (ratio + 0.5) as usize,
+            mode,
+            acceleration,
+        })
     }
 }
 
@@ -92,7 +104,11 @@ pub struct SimError<R> {
 
 impl<R: core::fmt::Display> core::fmt::Display for SimError<R> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "simulation stopped at step {} (t = {}): {}", self.step, self.t, self.error)
+        write!(
+            f,
+            "simulation stopped at step {} (t = {}): {}",
+            self.step, self.t, self.error
+        )
     }
 }
 
@@ -120,7 +136,15 @@ pub fn simulate<R: Real, P: Plant<R>, F: Reference<R>>(
             if plant_substeps == 0 {
                 return Err(fail(0, config.t0)(Error::NotPositive("plant_substeps")));
             }
-            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+            sampled(
+                controller,
+                plant,
+                reference,
+                x0,
+                config,
+                plant_substeps,
+                record,
+            )
         }
     }
 }
@@ -138,7 +162,16 @@ fn observe<R: Real, P: Plant<R>>(
         AccelerationSource::Measured => Some(true_acceleration),
         AccelerationSource::Nominal => None,
     };
-    (Measurement { t, x1: x[0], x2: x[1], acceleration }, plant.model(t, x[0], x[1]), true_acceleration)
+    (
+        Measurement {
+            t,
+            x1: x[0],
+            x2: x[1],
+            acceleration,
+        },
+        plant.model(t, x[0], x[1]),
+        true_acceleration,
+    )
 }
 
 fn time_of<R: Real>(config: &SimConfig<R>, k: usize) -> R {
@@ -160,16 +193,26 @@ fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
         let t = time_of(config, k);
         let r = reference.at(t);
         let (m, model, _) = observe(plant, config.acceleration, t, &x, controller.state().u);
-        let output = controller.step(&m, &r, &model, config.dt).map_err(|error| SimError { step: k, t, error })?;
-        record(&Sample { t, x1: x[0], x2: x[1], reference: r, output });
+        let output = controller
+            .step(&m, &r, &model, config.dt)
+            .map_err(|error| SimError { step: k, t, error })?;
+        record(&Sample {
+            t,
+            x1: x[0],
+            x2: x[1],
+            reference: r,
+            output,
+        });
         if k == config.steps {
             break;
         }
         let u = output.u;
         for j in 0..plant_substeps {
             let tj = t + lit::<R>(f64::from(j)) * h;
-            x = rk4(tj, &x, h, |t, x| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]))
-                .map_err(|error| SimError { step: k, t, error })?;
+            x = rk4(tj, &x, h, |t, x| {
+                Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)])
+            })
+            .map_err(|error| SimError { step: k, t, error })?;
         }
     }
     Ok(x)
@@ -177,6 +220,9 @@ fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
 
 /// Joint state (x1, x2, u, int(s), chi^) of the continuous closed loop.
 type Joint<R> = [R; 5];
+
+/// The joint state's rates, with the law's outputs and the reference they came from.
+type JointRates<R> = Result<(Joint<R>, Output<R>, ReferenceValues<R>), Error>;
 
 fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
     controller: &mut Controller<R>,
@@ -192,17 +238,27 @@ fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
         None => {
             let t = config.t0;
             let (m, model, _) = observe(plant, source, t, &x0, controller.state().u);
-            controller.start_at(&m, &reference.at(t), &model).map_err(|error| SimError { step: 0, t, error })?
+            controller
+                .start_at(&m, &reference.at(t), &model)
+                .map_err(|error| SimError { step: 0, t, error })?
         }
     };
     let ctrl = &*controller;
-    let rhs = |t: R, z: &Joint<R>| -> Result<(Joint<R>, Output<R>, ReferenceValues<R>), Error> {
-        let state = State { u: z[2], integral_s: z[3], chi_hat: z[4] };
+    let rhs = |t: R, z: &Joint<R>| -> JointRates<R> {
+        let state = State {
+            u: z[2],
+            integral_s: z[3],
+            chi_hat: z[4],
+        };
         let x = [z[0], z[1]];
         let r = reference.at(t);
         let (m, model, true_acceleration) = observe(plant, source, t, &x, state.u);
         let out = ctrl.evaluate(&start, &state, &m, &r, &model)?;
-        Ok(([z[1], true_acceleration, out.u_dot, out.s, out.chi_hat_dot], out, r))
+        Ok((
+            [z[1], true_acceleration, out.u_dot, out.s, out.chi_hat_dot],
+            out,
+            r,
+        ))
     };
     let s0 = controller.state();
     let mut z: Joint<R> = [x0[0], x0[1], s0.u, s0.integral_s, s0.chi_hat];
@@ -210,16 +266,30 @@ fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
         let t = time_of(config, k);
         let fail = |error| SimError { step: k, t, error };
         let (k1, output, r) = rhs(t, &z).map_err(fail)?;
-        record(&Sample { t, x1: z[0], x2: z[1], reference: r, output });
+        record(&Sample {
+            t,
+            x1: z[0],
+            x2: z[1],
+            reference: r,
+            output,
+        });
         if k == config.steps {
             break;
         }
-        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d)).map_err(fail)?;
+        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d))
+            .map_err(fail)?;
         z[2] = ctrl.clamp(z[2]);
         if !z.iter().all(|v| v.is_finite()) {
             return Err(fail(Error::Overflow("closed-loop state")));
         }
     }
-    controller.commit(State { u: z[2], integral_s: z[3], chi_hat: z[4] }, start);
+    controller.commit(
+        State {
+            u: z[2],
+            integral_s: z[3],
+            chi_hat: z[4],
+        },
+        start,
+    );
     Ok([z[0], z[1]])
 }
