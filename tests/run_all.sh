@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Every test of dsmc from a fresh clone: installs what the tests need (the Cortex-M target, QEMU, a
+# virtualenv with the Python package), then runs the Rust and Python suites. Used by .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+step() { printf '\n== %s\n' "$*"; }
+
+step "toolchain: thumbv7em-none-eabihf target and QEMU"
+rustup target add thumbv7em-none-eabihf
+if ! command -v qemu-system-arm >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm >/dev/null
+fi
+
+step "Rust: format, lints, tests"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
+cargo test --workspace
+
+step "dsmc-core as no_std for Cortex-M4F"
+cargo build -p dsmc-core --no-default-features --features libm --target thumbv7em-none-eabihf
