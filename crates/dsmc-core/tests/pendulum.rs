@@ -1,0 +1,67 @@
+//! The pendulum of eq. (29): its analytic partials against finite differences.
+
+use dsmc_core::{InvertedPendulum, Plant, Reference, Sine};
+
+#[test]
+fn partials_match_central_differences() {
+    let p = InvertedPendulum::<f64>::paper();
+    let h = 1e-6;
+    // Central differences: error h^2/6 |f'''| (here |f'''| < 1e3) plus rounding eps |f| / h.
+    let tol = 1e-6;
+    for &x1 in &[-1.2, -0.5, 0.0, 0.3, 0.9, 1.4] {
+        for &x2 in &[-3.0, -1.0, 0.0, 2.0] {
+            let m = p.model(0.0, x1, x2);
+            let (px, mx) = (p.model(0.0, x1 + h, x2), p.model(0.0, x1 - h, x2));
+            let (pv, mv) = (p.model(0.0, x1, x2 + h), p.model(0.0, x1, x2 - h));
+            assert!(
+                ((px.f - mx.f) / (2.0 * h) - m.df_dx1).abs() < tol,
+                "df/dx1 at {x1}, {x2}"
+            );
+            assert!(
+                ((pv.f - mv.f) / (2.0 * h) - m.df_dx2).abs() < tol,
+                "df/dx2 at {x1}, {x2}"
+            );
+            assert!(
+                ((px.b - mx.b) / (2.0 * h) - m.db_dx1).abs() < tol,
+                "db/dx1 at {x1}, {x2}"
+            );
+            assert!(((pv.b - mv.b) / (2.0 * h) - m.db_dx2).abs() < tol);
+            assert_eq!(p.model(1.0, x1, x2), m, "time-invariant model");
+        }
+    }
+}
+
+#[test]
+fn model_is_equation_29_and_acceleration_adds_the_paper_disturbance() {
+    let p = InvertedPendulum::<f64>::paper();
+    let (x1, x2, u, t) = (0.4_f64, -0.7_f64, 2.5_f64, 0.8_f64);
+    let denom = 0.5 * (4.0 / 3.0 * 1.1 - 0.1 * x1.cos().powi(2));
+    let f = (9.8 * 1.1 * x1.sin() - 0.1 * 0.5 * x2 * x2 * x1.sin() * x1.cos()) / denom;
+    let b = x1.cos() / denom;
+    let m = p.model(t, x1, x2);
+    assert!((m.f - f).abs() < 1e-14 && (m.b - b).abs() < 1e-14);
+    let d = 0.3 * x1.cos() + 0.2 * (std::f64::consts::PI * t).cos() + 0.1 * (1.5 * t).sin() * u;
+    assert!((p.acceleration(t, x1, x2, u) - (f + b * u + d)).abs() < 1e-14);
+    assert!(
+        p.model(0.0, std::f64::consts::FRAC_PI_2, 0.0).b.abs() < 1e-15,
+        "b vanishes at pi/2"
+    );
+}
+
+#[test]
+fn sine_reference_derivatives_match_central_differences() {
+    let r = Sine {
+        amplitude: 0.7,
+        omega: 2.0,
+        phase: 0.3,
+        offset: 0.1,
+    };
+    let h = 1e-5;
+    for k in 0..50 {
+        let t = 0.1 * f64::from(k);
+        let (p, m, c) = (r.at(t + h), r.at(t - h), r.at(t));
+        assert!(((p.r - m.r) / (2.0 * h) - c.r1).abs() < 1e-8);
+        assert!(((p.r1 - m.r1) / (2.0 * h) - c.r2).abs() < 1e-8);
+        assert!(((p.r2 - m.r2) / (2.0 * h) - c.r3).abs() < 1e-8);
+    }
+}
