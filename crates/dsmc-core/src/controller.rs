@@ -1,5 +1,6 @@
 //! The controller a firmware loop calls once per sample.
 
+use crate::control_law::{ControlLaw, States};
 use crate::error::{Error, positive};
 use crate::law::{Measurement, Output, evaluate, initial_errors};
 use crate::real::all_finite;
@@ -107,7 +108,7 @@ impl<R: Real> Controller<R> {
     }
 
     /// The terminal function the first step at `m` would fix.
-    pub(crate) fn start_at(
+    fn start_at(
         &self,
         m: &Measurement<R>,
         reference: &ReferenceValues<R>,
@@ -120,8 +121,8 @@ impl<R: Real> Controller<R> {
         })
     }
 
-    /// The law at an arbitrary state (for integrators that own the state, e.g. RK4).
-    pub(crate) fn evaluate(
+    /// The law at an arbitrary state, once started.
+    fn evaluate(
         &self,
         start: &Start<R>,
         state: &State<R>,
@@ -145,12 +146,7 @@ impl<R: Real> Controller<R> {
     }
 
     /// `state` advanced by `h` along the rates of `rates`, u clamped to the output limit.
-    pub(crate) fn integrate(
-        &self,
-        state: &State<R>,
-        rates: &Output<R>,
-        h: R,
-    ) -> Result<State<R>, Error> {
+    fn integrate(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
         let next = State {
             u: self.clamp(state.u + h * rates.u_dot),
             integral_s: state.integral_s + h * rates.s,
@@ -164,16 +160,85 @@ impl<R: Real> Controller<R> {
     }
 
     /// u clamped to [-u_max, u_max] when an output limit is set.
-    pub(crate) fn clamp(&self, u: R) -> R {
+    fn clamp(&self, u: R) -> R {
         match self.config.output_limit {
             Some(limit) => u.clamp(-limit, limit),
             None => u,
         }
     }
+}
 
-    /// Overwrites the integrated states and the start (after an external integrator ran).
-    pub(crate) fn commit(&mut self, state: State<R>, start: Start<R>) {
-        self.state = state;
-        self.start = Some(start);
+/// [`State`] as the simulator's state array (u, int(s), chi^) and back.
+fn to_array<R: Real>(s: &State<R>) -> States<R> {
+    [s.u, s.integral_s, s.chi_hat]
+}
+
+fn from_array<R: Real>(s: &States<R>) -> State<R> {
+    State {
+        u: s[0],
+        integral_s: s[1],
+        chi_hat: s[2],
+    }
+}
+
+impl<R: Real> ControlLaw<R> for Controller<R> {
+    fn held(&self) -> R {
+        self.state.u
+    }
+
+    fn step(
+        &mut self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+    ) -> Result<Output<R>, Error> {
+        Controller::step(self, m, r, model, dt)
+    }
+
+    fn begin(
+        &mut self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(), Error> {
+        if self.start.is_none() {
+            self.start = Some(self.start_at(m, r, model)?);
+        }
+        Ok(())
+    }
+
+    fn states(&self) -> States<R> {
+        to_array(&self.state)
+    }
+
+    fn control(
+        &self,
+        states: &States<R>,
+        _: &Measurement<R>,
+        _: &ReferenceValues<R>,
+        _: &Model<R>,
+    ) -> Result<R, Error> {
+        Ok(states[0])
+    }
+
+    fn rates(
+        &self,
+        states: &States<R>,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, States<R>), Error> {
+        let start = self.start.ok_or(Error::NotStarted)?;
+        let out = self.evaluate(&start, &from_array(states), m, r, model)?;
+        Ok((out, [out.u_dot, out.s, out.chi_hat_dot]))
+    }
+
+    fn project(&self, states: States<R>) -> States<R> {
+        [self.clamp(states[0]), states[1], states[2]]
+    }
+
+    fn set_states(&mut self, states: States<R>) {
+        self.state = from_array(&states);
     }
 }

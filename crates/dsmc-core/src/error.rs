@@ -19,6 +19,8 @@ pub enum Error {
     SingularInputGain,
     /// Time went back before the controller's first step (the terminal function starts there).
     TimeBeforeStart,
+    /// A continuous-time evaluation before [`crate::control_law::ControlLaw::begin`] fixed the start.
+    NotStarted,
     /// The step computed a non-finite value from finite inputs (overflow); nothing was changed.
     Overflow(&'static str),
 }
@@ -36,6 +38,9 @@ impl fmt::Display for Error {
                 "input gain b(x, t) is singular: |b| < min_input_gain, and the law divides by kd g2 b"
             ),
             Error::TimeBeforeStart => write!(f, "t lies before the controller's first step"),
+            Error::NotStarted => {
+                write!(f, "the controller has not been started (call begin first)")
+            }
             Error::Overflow(name) => {
                 write!(
                     f,

@@ -8,6 +8,7 @@ compile_error!(
 
 pub mod adaptation;
 pub mod config;
+pub mod control_law;
 pub mod controller;
 pub mod error;
 pub mod law;
@@ -21,6 +22,7 @@ pub mod terminal;
 
 pub use adaptation::Adaptation;
 pub use config::{Config, Gains};
+pub use control_law::ControlLaw;
 pub use controller::{Controller, State};
 pub use error::Error;
 pub use law::{Measurement, Output};

@@ -2,7 +2,7 @@
 //!
 //! - [`Mode::Continuous`]: plant and controller states (x1, x2, u, int(s), chi^) integrated together
 //!   by RK4 — the paper's continuous-time setting.
-//! - [`Mode::Sampled`]: [`Controller::step`] every sample, as firmware runs it; the plant integrated by
+//! - [`Mode::Sampled`]: [`crate::Controller::step`] every sample, as firmware runs it; the plant integrated by
 //!   RK4 between samples with u held.
 //!
 //! Nothing is allocated: each sample goes to the caller's closure.
@@ -11,9 +11,10 @@ mod rk4;
 
 pub use rk4::{rk4, rk4_from_k1};
 
+use crate::control_law::ControlLaw;
 use crate::error::{Error, positive};
 use crate::real::lit;
-use crate::{Controller, Measurement, Output, Plant, Real, Reference, ReferenceValues, State};
+use crate::{Measurement, Output, Plant, Real, Reference, ReferenceValues};
 
 /// How the controller states are integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -120,66 +121,60 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 ///
 /// Cost per step: continuous, four law and plant evaluations; sampled, one law and
 /// 4 `plant_substeps` plant evaluations. No allocation.
-pub fn simulate<R: Real, P: Plant<R>, F: Reference<R>>(
-    controller: &mut Controller<R>,
+pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
+    controller: &mut C,
     plant: &P,
     reference: &F,
     x0: [R; 2],
     config: &SimConfig<R>,
     record: impl FnMut(&Sample<R>),
 ) -> Result<[R; 2], SimError<R>> {
-    let fail = |step: usize, t: R| move |error: Error| SimError { step, t, error };
-    positive(config.dt, "dt").map_err(fail(0, config.t0))?;
+    let fail = |error| SimError {
+        step: 0,
+        t: config.t0,
+        error,
+    };
+    positive(config.dt, "dt").map_err(fail)?;
     match config.mode {
         Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
-        Mode::Sampled { plant_substeps } => {
-            if plant_substeps == 0 {
-                return Err(fail(0, config.t0)(Error::NotPositive("plant_substeps")));
-            }
-            sampled(
-                controller,
-                plant,
-                reference,
-                x0,
-                config,
-                plant_substeps,
-                record,
-            )
-        }
+        Mode::Sampled { plant_substeps: 0 } => Err(fail(Error::NotPositive("plant_substeps"))),
+        Mode::Sampled { plant_substeps } => sampled(
+            controller,
+            plant,
+            reference,
+            x0,
+            config,
+            plant_substeps,
+            record,
+        ),
     }
 }
 
-/// The controller's view of the plant at (t, x) with input u: measurement and nominal model.
-fn observe<R: Real, P: Plant<R>>(
-    plant: &P,
+/// The measurement at (t, x), with the acceleration the source chose given the plant's true one.
+fn measure<R: Real>(
     source: AccelerationSource,
     t: R,
     x: &[R; 2],
-    u: R,
-) -> (Measurement<R>, crate::Model<R>, R) {
-    let true_acceleration = plant.acceleration(t, x[0], x[1], u);
+    true_acceleration: R,
+) -> Measurement<R> {
     let acceleration = match source {
         AccelerationSource::Measured => Some(true_acceleration),
         AccelerationSource::Nominal => None,
     };
-    (
-        Measurement {
-            t,
-            x1: x[0],
-            x2: x[1],
-            acceleration,
-        },
-        plant.model(t, x[0], x[1]),
-        true_acceleration,
-    )
+    Measurement {
+        t,
+        x1: x[0],
+        x2: x[1],
+        acceleration,
+    }
 }
 
 fn time_of<R: Real>(config: &SimConfig<R>, k: usize) -> R {
     config.t0 + lit::<R>(k as f64) * config.dt
 }
 
-fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
-    controller: &mut Controller<R>,
+fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
+    controller: &mut C,
     plant: &P,
     reference: &F,
     x0: [R; 2],
@@ -191,11 +186,17 @@ fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
     let mut x = x0;
     for k in 0..=config.steps {
         let t = time_of(config, k);
+        let fail = |error| SimError { step: k, t, error };
         let r = reference.at(t);
-        let (m, model, _) = observe(plant, config.acceleration, t, &x, controller.state().u);
+        let m = measure(
+            config.acceleration,
+            t,
+            &x,
+            plant.acceleration(t, x[0], x[1], controller.held()),
+        );
         let output = controller
-            .step(&m, &r, &model, config.dt)
-            .map_err(|error| SimError { step: k, t, error })?;
+            .step(&m, &r, &plant.model(t, x[0], x[1]), config.dt)
+            .map_err(fail)?;
         record(&Sample {
             t,
             x1: x[0],
@@ -212,20 +213,20 @@ fn sampled<R: Real, P: Plant<R>, F: Reference<R>>(
             x = rk4(tj, &x, h, |t, x| {
                 Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)])
             })
-            .map_err(|error| SimError { step: k, t, error })?;
+            .map_err(fail)?;
         }
     }
     Ok(x)
 }
 
-/// Joint state (x1, x2, u, int(s), chi^) of the continuous closed loop.
+/// Joint state (x1, x2, controller states) of the continuous closed loop.
 type Joint<R> = [R; 5];
 
 /// The joint state's rates, with the law's outputs and the reference they came from.
 type JointRates<R> = Result<(Joint<R>, Output<R>, ReferenceValues<R>), Error>;
 
-fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
-    controller: &mut Controller<R>,
+fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
+    controller: &mut C,
     plant: &P,
     reference: &F,
     x0: [R; 2],
@@ -233,35 +234,52 @@ fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
     mut record: impl FnMut(&Sample<R>),
 ) -> Result<[R; 2], SimError<R>> {
     let source = config.acceleration;
-    let start = match controller.start() {
-        Some(start) => start,
-        None => {
-            let t = config.t0;
-            let (m, model, _) = observe(plant, source, t, &x0, controller.state().u);
-            controller
-                .start_at(&m, &reference.at(t), &model)
-                .map_err(|error| SimError { step: 0, t, error })?
-        }
-    };
+    {
+        let t = config.t0;
+        let r = reference.at(t);
+        let model = plant.model(t, x0[0], x0[1]);
+        let states = controller.states();
+        let begin = |c: &mut C| -> Result<(), Error> {
+            let u = c.control(
+                &states,
+                &measure(AccelerationSource::Nominal, t, &x0, R::zero()),
+                &r,
+                &model,
+            )?;
+            c.begin(
+                &measure(source, t, &x0, plant.acceleration(t, x0[0], x0[1], u)),
+                &r,
+                &model,
+            )
+        };
+        begin(controller).map_err(|error| SimError { step: 0, t, error })?;
+    }
     let ctrl = &*controller;
     let rhs = |t: R, z: &Joint<R>| -> JointRates<R> {
-        let state = State {
-            u: z[2],
-            integral_s: z[3],
-            chi_hat: z[4],
-        };
-        let x = [z[0], z[1]];
+        let (x, states) = ([z[0], z[1]], [z[2], z[3], z[4]]);
         let r = reference.at(t);
-        let (m, model, true_acceleration) = observe(plant, source, t, &x, state.u);
-        let out = ctrl.evaluate(&start, &state, &m, &r, &model)?;
+        let model = plant.model(t, x[0], x[1]);
+        let u = ctrl.control(
+            &states,
+            &measure(AccelerationSource::Nominal, t, &x, R::zero()),
+            &r,
+            &model,
+        )?;
+        let true_acceleration = plant.acceleration(t, x[0], x[1], u);
+        let (out, rates) = ctrl.rates(
+            &states,
+            &measure(source, t, &x, true_acceleration),
+            &r,
+            &model,
+        )?;
         Ok((
-            [z[1], true_acceleration, out.u_dot, out.s, out.chi_hat_dot],
+            [z[1], true_acceleration, rates[0], rates[1], rates[2]],
             out,
             r,
         ))
     };
-    let s0 = controller.state();
-    let mut z: Joint<R> = [x0[0], x0[1], s0.u, s0.integral_s, s0.chi_hat];
+    let s0 = controller.states();
+    let mut z: Joint<R> = [x0[0], x0[1], s0[0], s0[1], s0[2]];
     for k in 0..=config.steps {
         let t = time_of(config, k);
         let fail = |error| SimError { step: k, t, error };
@@ -278,18 +296,12 @@ fn continuous<R: Real, P: Plant<R>, F: Reference<R>>(
         }
         z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d))
             .map_err(fail)?;
-        z[2] = ctrl.clamp(z[2]);
+        let states = ctrl.project([z[2], z[3], z[4]]);
+        (z[2], z[3], z[4]) = (states[0], states[1], states[2]);
         if !z.iter().all(|v| v.is_finite()) {
             return Err(fail(Error::Overflow("closed-loop state")));
         }
     }
-    controller.commit(
-        State {
-            u: z[2],
-            integral_s: z[3],
-            chi_hat: z[4],
-        },
-        start,
-    );
+    controller.set_states([z[2], z[3], z[4]]);
     Ok([z[0], z[1]])
 }
