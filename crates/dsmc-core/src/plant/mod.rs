@@ -1,8 +1,10 @@
 //! Plants x1' = x2, x2' = f(x, t) + b(x, t) u + d(x, t) (eq. 2): the nominal model the controller
 //! uses, and the true acceleration a simulator integrates.
 
+mod multi;
 mod pendulum;
 
+pub use multi::{MultiModel, MultiPlant};
 pub use pendulum::{Disturbance, InvertedPendulum};
 
 /// The nominal model at one (x, t): f, b and their first partial derivatives.
