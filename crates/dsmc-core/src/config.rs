@@ -82,10 +82,7 @@ impl<R: Real> Config<R> {
         Self {
             gains: Gains::paper(),
             switching: Switching::Saturation { phi: lit(0.05) },
-            adaptation: Adaptation::Adaptive {
-                psi: lit(4.5),
-                chi_hat0: R::zero(),
-            },
+            adaptation: Adaptation::Adaptive { psi: lit(4.5), chi_hat0: R::zero() },
             terminal_time,
             u0: R::zero(),
             output_limit: None,

@@ -40,11 +40,7 @@ impl<R: Real> Controller<R> {
     /// A controller with validated parameters, in its initial state.
     pub fn new(config: Config<R>) -> Result<Self, Error> {
         config.validate()?;
-        Ok(Self {
-            config,
-            state: Self::initial_state(&config),
-            start: None,
-        })
+        Ok(Self { config, state: Self::initial_state(&config), start: None })
     }
 
     fn initial_state(config: &Config<R>) -> State<R> {
@@ -52,11 +48,7 @@ impl<R: Real> Controller<R> {
             Adaptation::Fixed { chi } => chi,
             Adaptation::Adaptive { chi_hat0, .. } => chi_hat0,
         };
-        State {
-            u: config.u0,
-            integral_s: R::zero(),
-            chi_hat,
-        }
+        State { u: config.u0, integral_s: R::zero(), chi_hat }
     }
 
     /// The parameters.
@@ -115,10 +107,7 @@ impl<R: Real> Controller<R> {
         model: &Model<R>,
     ) -> Result<Start<R>, Error> {
         let [e0, e1, e2] = initial_errors(self.config.u0, m, reference, model)?;
-        Ok(Start {
-            t0: m.t,
-            terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time),
-        })
+        Ok(Start { t0: m.t, terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time) })
     }
 
     /// The law at an arbitrary state, once started.
@@ -134,15 +123,7 @@ impl<R: Real> Controller<R> {
         if tau < R::zero() {
             return Err(Error::TimeBeforeStart);
         }
-        evaluate(
-            &self.config,
-            &start.terminal,
-            tau,
-            state,
-            m,
-            reference,
-            model,
-        )
+        evaluate(&self.config, &start.terminal, tau, state, m, reference, model)
     }
 
     /// `state` advanced by `h` along the rates of `rates`, u clamped to the output limit.
@@ -174,11 +155,7 @@ fn to_array<R: Real>(s: &State<R>) -> States<R> {
 }
 
 fn from_array<R: Real>(s: &States<R>) -> State<R> {
-    State {
-        u: s[0],
-        integral_s: s[1],
-        chi_hat: s[2],
-    }
+    State { u: s[0], integral_s: s[1], chi_hat: s[2] }
 }
 
 impl<R: Real> ControlLaw<R> for Controller<R> {
@@ -196,12 +173,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         Controller::step(self, m, r, model, dt)
     }
 
-    fn begin(
-        &mut self,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<(), Error> {
+    fn begin(&mut self, m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<(), Error> {
         if self.start.is_none() {
             self.start = Some(self.start_at(m, r, model)?);
         }

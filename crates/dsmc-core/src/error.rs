@@ -42,10 +42,7 @@ impl fmt::Display for Error {
                 write!(f, "the controller has not been started (call begin first)")
             }
             Error::Overflow(name) => {
-                write!(
-                    f,
-                    "{name} overflowed to a non-finite value; the state was left unchanged"
-                )
+                write!(f, "{name} overflowed to a non-finite value; the state was left unchanged")
             }
         }
     }
@@ -55,27 +52,15 @@ impl core::error::Error for Error {}
 
 /// `Ok(x)` when `x` is finite.
 pub(crate) fn finite<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(Error::NonFinite(name))
-    }
+    if x.is_finite() { Ok(x) } else { Err(Error::NonFinite(name)) }
 }
 
 /// `Ok(x)` when `x` is finite and `> 0`.
 pub(crate) fn positive<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
-    if finite(x, name)? > R::zero() {
-        Ok(x)
-    } else {
-        Err(Error::NotPositive(name))
-    }
+    if finite(x, name)? > R::zero() { Ok(x) } else { Err(Error::NotPositive(name)) }
 }
 
 /// `Ok(x)` when `x` is finite and `>= 0`.
 pub(crate) fn non_negative<R: crate::Real>(x: R, name: &'static str) -> Result<R, Error> {
-    if finite(x, name)? >= R::zero() {
-        Ok(x)
-    } else {
-        Err(Error::Negative(name))
-    }
+    if finite(x, name)? >= R::zero() { Ok(x) } else { Err(Error::Negative(name)) }
 }

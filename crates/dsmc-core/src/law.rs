@@ -2,12 +2,11 @@
 //! inputs. [`crate::Controller::step`] integrates it once per sample; [`crate::simulate`] can
 //! integrate it by RK4 together with the plant. One law, two integrators.
 
+use crate::channel::{ChannelInputs, channel_output, channel_terms};
 use crate::error::{Error, finite};
-use crate::manifold::{Errors, pid_manifold, surface, surface_rate};
-use crate::real::{all_finite, signed_power};
-use crate::{
-    Adaptation, Config, Model, Real, ReferenceValues, State, TerminalFunction, TerminalValues,
-};
+use crate::manifold::Errors;
+use crate::real::all_finite;
+use crate::{Config, Model, Real, ReferenceValues, State, TerminalFunction, TerminalValues};
 
 /// What the controller is told at one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -68,7 +67,7 @@ pub struct Output<R> {
 /// derivatives from the model's partials and the acceleration used.
 ///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
-/// `powf` (a `sqrt` for eta = 1/2), two divisions; no allocation.
+/// `powf` (a `sqrt` for eta = 1/2), four divisions; no allocation.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate<R: Real>(
     config: &Config<R>,
@@ -83,80 +82,37 @@ pub fn evaluate<R: Real>(
     if model.b.abs() < config.min_input_gain {
         return Err(Error::SingularInputGain);
     }
-    let g = &config.gains;
-    let State {
-        u,
-        integral_s,
-        chi_hat,
-    } = *state;
-
+    let u = state.u;
     let nominal = model.nominal_acceleration(u);
     let acceleration = m.acceleration.unwrap_or(nominal);
-    let err = Errors {
-        e: m.x1 - reference.r,
-        e1: m.x2 - reference.r1,
-        e2: acceleration - reference.r2,
-    };
-    let l = terminal.eval(tau);
-    let s = surface(g.g1, g.g2, &err, &l);
-    let s_dot = surface_rate(g.g1, g.g2, &err, &l);
-    let sigma = pid_manifold(g.kp, g.ki, g.kd, s, integral_s, s_dot);
-
-    // Nominal s' and s'' without the b u' term (d = 0): what the law cancels.
-    let nominal_err = Errors {
-        e2: nominal - reference.r2,
-        ..err
-    };
-    let s_dot_nominal = surface_rate(g.g1, g.g2, &nominal_err, &l);
     let f_dot = model.df_dx1 * m.x2 + model.df_dx2 * acceleration + model.df_dt;
     let b_dot = model.db_dx1 * m.x2 + model.db_dx2 * acceleration + model.db_dt;
-    let s_ddot_nominal =
-        g.g1 * (nominal_err.e2 - l.l2) + g.g2 * (f_dot + b_dot * u - reference.r3 - l.l3);
-
-    let equivalent = g.kp * s_dot_nominal + g.ki * s + g.kd * s_ddot_nominal;
-    let reaching = g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma;
-    let switching = chi_hat * config.switching.apply(sigma);
-    let gain = -R::one() / (g.kd * g.g2 * model.b);
-    let (u_dot_equivalent, u_dot_reaching, u_dot_switching) =
-        (gain * equivalent, gain * reaching, gain * switching);
-    let law = u_dot_equivalent + u_dot_reaching + u_dot_switching;
-
-    let saturated = config
-        .output_limit
-        .is_some_and(|limit| (u >= limit && law > R::zero()) || (u <= -limit && law < R::zero()));
-    let chi_hat_dot = match config.adaptation {
-        Adaptation::Adaptive { psi, .. } if !saturated => psi * sigma.abs(),
-        _ => R::zero(),
+    let inputs = ChannelInputs {
+        errors: Errors { e: m.x1 - reference.r, e1: m.x2 - reference.r1, e2: acceleration - reference.r2 },
+        nominal_e2: nominal - reference.r2,
+        nominal_e3: f_dot + b_dot * u - reference.r3,
+        integral_s: state.integral_s,
+        chi_hat: state.chi_hat,
     };
-    let out = Output {
-        u,
-        u_dot: if saturated { R::zero() } else { law },
-        u_dot_equivalent,
-        u_dot_reaching,
-        u_dot_switching,
-        e: err.e,
-        e_dot: err.e1,
-        acceleration,
-        terminal: l,
-        s,
-        s_dot,
-        sigma,
-        chi_hat,
-        chi_hat_dot,
-        saturated,
-    };
-    if !all_finite([law, s, s_dot, sigma, chi_hat_dot, l.l, l.l1, l.l2, l.l3]) {
-        return Err(Error::Overflow("u'"));
-    }
+    let terms = channel_terms(config, terminal.eval(tau), &inputs);
+    let parts = [terms.equivalent, terms.reaching, terms.switching].map(|w| -w / model.b);
+    let out = channel_output(config, u, acceleration, &inputs, &terms, parts);
+    check_output(&out)?;
     Ok(out)
 }
 
+/// Rejects an output that overflowed from finite inputs.
+pub(crate) fn check_output<R: Real>(out: &Output<R>) -> Result<(), Error> {
+    let l = &out.terminal;
+    if all_finite([out.u_dot, out.s, out.s_dot, out.sigma, out.chi_hat_dot, l.l, l.l1, l.l2, l.l3]) {
+        Ok(())
+    } else {
+        Err(Error::Overflow("u'"))
+    }
+}
+
 /// Rejects a non-finite measurement, reference or model value, naming it.
-fn check_inputs<R: Real>(
-    m: &Measurement<R>,
-    r: &ReferenceValues<R>,
-    model: &Model<R>,
-) -> Result<(), Error> {
+fn check_inputs<R: Real>(m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<(), Error> {
     finite(m.t, "t")?;
     finite(m.x1, "x1")?;
     finite(m.x2, "x2")?;
@@ -181,14 +137,6 @@ pub(crate) fn initial_errors<R: Real>(
 ) -> Result<[R; 3], Error> {
     check_inputs(m, reference, model)?;
     let acceleration = m.acceleration.unwrap_or(model.nominal_acceleration(u0));
-    let errors = [
-        m.x1 - reference.r,
-        m.x2 - reference.r1,
-        acceleration - reference.r2,
-    ];
-    if all_finite(errors) {
-        Ok(errors)
-    } else {
-        Err(Error::Overflow("initial error"))
-    }
+    let errors = [m.x1 - reference.r, m.x2 - reference.r1, acceleration - reference.r2];
+    if all_finite(errors) { Ok(errors) } else { Err(Error::Overflow("initial error")) }
 }

@@ -2,11 +2,10 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 #[cfg(not(any(feature = "std", feature = "libm")))]
-compile_error!(
-    "dsmc-core needs a math backend: enable the `std` feature (host) or `libm` (no_std targets)"
-);
+compile_error!("dsmc-core needs a math backend: enable the `std` feature (host) or `libm` (no_std targets)");
 
 pub mod adaptation;
+mod channel;
 pub mod config;
 pub mod control_law;
 pub mod controller;

@@ -37,12 +37,7 @@ pub struct Sine<R> {
 impl<R: Real> Sine<R> {
     /// x1d = 0.5 sin(t), eq. (30).
     pub fn paper() -> Self {
-        Self {
-            amplitude: crate::real::lit(0.5),
-            omega: R::one(),
-            phase: R::zero(),
-            offset: R::zero(),
-        }
+        Self { amplitude: crate::real::lit(0.5), omega: R::one(), phase: R::zero(), offset: R::zero() }
     }
 }
 
@@ -66,11 +61,6 @@ impl<R: Real> Reference<R> for Sine<R> {
 impl<R: Real> Reference<R> for R {
     #[inline]
     fn at(&self, _t: R) -> ReferenceValues<R> {
-        ReferenceValues {
-            r: *self,
-            r1: R::zero(),
-            r2: R::zero(),
-            r3: R::zero(),
-        }
+        ReferenceValues { r: *self, r1: R::zero(), r2: R::zero(), r3: R::zero() }
     }
 }

@@ -41,10 +41,7 @@ impl<R: Real> TerminalFunction<R> {
         // Scale e0^(j) by T^j so that every row of eq. (7) reads (a_i0 e0 + a_i1 T e0' + a_i2 T^2 e0'') / T^(3+i).
         let scaled = [e0, e0_dot * t, e0_ddot * t * t];
         let row = |i: usize| -> R {
-            COEFFICIENTS[i]
-                .iter()
-                .zip(scaled)
-                .fold(R::zero(), |acc, (&a, x)| acc + lit::<R>(a) * x)
+            COEFFICIENTS[i].iter().zip(scaled).fold(R::zero(), |acc, (&a, x)| acc + lit::<R>(a) * x)
         };
         let inv3 = inv * inv * inv;
         Self {
@@ -71,18 +68,12 @@ impl<R: Real> TerminalFunction<R> {
     #[inline]
     pub fn eval(&self, tau: R) -> TerminalValues<R> {
         if tau >= self.terminal_time {
-            return TerminalValues {
-                l: R::zero(),
-                l1: R::zero(),
-                l2: R::zero(),
-                l3: R::zero(),
-            };
+            return TerminalValues { l: R::zero(), l1: R::zero(), l2: R::zero(), l3: R::zero() };
         }
         let [c0, c1, c2, c3, c4, c5] = self.c;
         let n = |k: f64| lit::<R>(k);
         let l = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))));
-        let l1 = c1
-            + tau * (n(2.0) * c2 + tau * (n(3.0) * c3 + tau * (n(4.0) * c4 + tau * n(5.0) * c5)));
+        let l1 = c1 + tau * (n(2.0) * c2 + tau * (n(3.0) * c3 + tau * (n(4.0) * c4 + tau * n(5.0) * c5)));
         let l2 = n(2.0) * c2 + tau * (n(6.0) * c3 + tau * (n(12.0) * c4 + tau * n(20.0) * c5));
         let l3 = n(6.0) * c3 + tau * (n(24.0) * c4 + tau * n(60.0) * c5);
         TerminalValues { l, l1, l2, l3 }

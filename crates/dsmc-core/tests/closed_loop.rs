@@ -29,9 +29,7 @@ fn s_and_sigma_start_at_zero() {
 
 /// The largest |u(t + dt) - u(t)| of a run.
 fn max_jump(run: &[Sample<f64>]) -> f64 {
-    run.windows(2)
-        .map(|w| (w[1].output.u - w[0].output.u).abs())
-        .fold(0.0, f64::max)
+    run.windows(2).map(|w| (w[1].output.u - w[0].output.u).abs()).fold(0.0, f64::max)
 }
 
 #[test]
@@ -43,10 +41,7 @@ fn u_is_continuous_even_with_the_sign_function() {
     for mode in [Mode::Continuous, SAMPLED] {
         let coarse = max_jump(&paper_run(config, 10.0, 1e-3, mode, Measured));
         let fine = max_jump(&paper_run(config, 10.0, 1e-4, mode, Measured));
-        assert!(
-            fine < 0.2 * coarse,
-            "{mode:?}: max |du| {coarse} at dt 1e-3, {fine} at dt 1e-4"
-        );
+        assert!(fine < 0.2 * coarse, "{mode:?}: max |du| {coarse} at dt 1e-3, {fine} at dt 1e-4");
         assert!(coarse < 0.1, "{mode:?}: max |du| {coarse} N per ms");
     }
 }
@@ -55,10 +50,7 @@ fn u_is_continuous_even_with_the_sign_function() {
 fn chi_hat_never_decreases() {
     for mode in [Mode::Continuous, SAMPLED] {
         let run = paper_run(paper(T), 10.0, 1e-3, mode, Measured);
-        assert!(
-            run.windows(2)
-                .all(|w| w[1].output.chi_hat >= w[0].output.chi_hat)
-        );
+        assert!(run.windows(2).all(|w| w[1].output.chi_hat >= w[0].output.chi_hat));
         assert!(run.last().unwrap().output.chi_hat > 0.5, "chi^ adapts");
     }
 }
@@ -90,11 +82,7 @@ fn l1_norm_of_sigma_to_s_matches_its_closed_form() {
     let (a, b) = ((g.kp - disc) / (2.0 * g.kd), (g.kp + disc) / (2.0 * g.kd));
     let t_star = (b / a).ln() / (b - a);
     let closed = 2.0 * ((-a * t_star).exp() - (-b * t_star).exp()) / (g.kd * (b - a));
-    assert!(
-        (l1_sigma_to_s(&g) - closed).abs() < 1e-6,
-        "{} vs {closed}",
-        l1_sigma_to_s(&g)
-    );
+    assert!((l1_sigma_to_s(&g) - closed).abs() < 1e-6, "{} vs {closed}", l1_sigma_to_s(&g));
 }
 
 /// The largest sigma allowed by the reaching law: outside gamma |sigma| + kappa |sigma|^eta = max|Lambda|,
@@ -103,11 +91,7 @@ fn sigma_bound(g: &Gains<f64>, lambda_max: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, lambda_max / g.gamma);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
-        if g.gamma * mid + g.kappa * mid.powf(g.eta) < lambda_max {
-            lo = mid
-        } else {
-            hi = mid
-        }
+        if g.gamma * mid + g.kappa * mid.powf(g.eta) < lambda_max { lo = mid } else { hi = mid }
     }
     hi
 }
@@ -116,10 +100,7 @@ fn sigma_bound(g: &Gains<f64>, lambda_max: f64) -> f64 {
 /// disturbance at the recorded states and d' by central differences.
 fn lambda_max(run: &[Sample<f64>], g: &Gains<f64>) -> f64 {
     let disturbance = InvertedPendulum::<f64>::paper().disturbance;
-    let d: Vec<f64> = run
-        .iter()
-        .map(|p| disturbance.eval(p.t, p.x1, p.output.u))
-        .collect();
+    let d: Vec<f64> = run.iter().map(|p| disturbance.eval(p.t, p.x1, p.output.u)).collect();
     (1..run.len() - 1)
         .map(|k| {
             let d_dot = (d[k + 1] - d[k - 1]) / (run[k + 1].t - run[k - 1].t);
@@ -138,27 +119,14 @@ fn tracks_within_the_bound_derived_from_the_disturbance() {
         let run = paper_run(config, 10.0, 1e-3, mode, Measured);
         let sigma_max = sigma_bound(&g, lambda_max(&run, &g));
         let observed_sigma = run.iter().map(|p| p.output.sigma.abs()).fold(0.0, f64::max);
-        assert!(
-            observed_sigma <= sigma_max,
-            "{mode:?}: |sigma| {observed_sigma} > bound {sigma_max}"
-        );
+        assert!(observed_sigma <= sigma_max, "{mode:?}: |sigma| {observed_sigma} > bound {sigma_max}");
         let e_bound = l1_sigma_to_s(&g) / g.g1 * sigma_max;
-        let e_max = run
-            .iter()
-            .filter(|p| p.t >= T + 1.0)
-            .map(|p| p.output.e.abs())
-            .fold(0.0, f64::max);
+        let e_max = run.iter().filter(|p| p.t >= T + 1.0).map(|p| p.output.e.abs()).fold(0.0, f64::max);
         eprintln!(
             "{mode:?}: max|e| after T+1 = {e_max:.5} rad, bound {e_bound:.5}, sup|sigma| {observed_sigma:.4} <= {sigma_max:.4}"
         );
-        assert!(
-            e_max <= e_bound,
-            "{mode:?}: max |e| {e_max} above the derived bound {e_bound}"
-        );
-        assert!(
-            e_bound < 0.05,
-            "the bound itself is tracking-grade: {e_bound}"
-        );
+        assert!(e_max <= e_bound, "{mode:?}: max |e| {e_max} above the derived bound {e_bound}");
+        assert!(e_bound < 0.05, "the bound itself is tracking-grade: {e_bound}");
     }
 }
 
@@ -213,32 +181,15 @@ fn sampled_mode_converges_to_continuous_mode() {
     let coarse = max_x1_difference(&paper_run(config, 10.0, 1e-3, SAMPLED, Measured), &cont, 10);
     let fine = max_x1_difference(&paper_run(config, 10.0, 1e-4, SAMPLED, Measured), &cont, 1);
     eprintln!("sampled vs continuous: {coarse:.3e} at dt 1e-3, {fine:.3e} at dt 1e-4");
-    assert!(
-        fine < 0.2 * coarse && coarse < 1e-3,
-        "coarse {coarse}, fine {fine}"
-    );
+    assert!(fine < 0.2 * coarse && coarse < 1e-3, "coarse {coarse}, fine {fine}");
 }
 
 #[test]
 fn f32_agrees_with_f64() {
     let run64 = paper_run(paper(T), 10.0, 1e-3, SAMPLED, Measured);
-    let run32 = paper_run(
-        Config::<f32>::paper(T as f32),
-        10.0,
-        1e-3,
-        SAMPLED,
-        Measured,
-    );
-    let dx = run64
-        .iter()
-        .zip(&run32)
-        .map(|(a, b)| (a.x1 - f(b.x1)).abs())
-        .fold(0.0, f64::max);
-    let du = run64
-        .iter()
-        .zip(&run32)
-        .map(|(a, b)| (a.output.u - f(b.output.u)).abs())
-        .fold(0.0, f64::max);
+    let run32 = paper_run(Config::<f32>::paper(T as f32), 10.0, 1e-3, SAMPLED, Measured);
+    let dx = run64.iter().zip(&run32).map(|(a, b)| (a.x1 - f(b.x1)).abs()).fold(0.0, f64::max);
+    let du = run64.iter().zip(&run32).map(|(a, b)| (a.output.u - f(b.output.u)).abs()).fold(0.0, f64::max);
     eprintln!("f32 vs f64: max |dx1| {dx:.3e} rad, max |du| {du:.3e} N");
     // The loop contracts (sigma -> 0 exponentially), so per-step rounding (eps_f32 ~ 6e-8 relative on
     // terms up to ~1e2 in u', ~1e-5 in u per step times dt) does not accumulate past a few hundred
@@ -256,11 +207,7 @@ fn kd_and_g2_other_than_one_still_track() {
     assert!(run[0].output.sigma.abs() < 1e-14);
     let g = config.gains;
     let e_bound = l1_sigma_to_s(&g) / g.g1 * sigma_bound(&g, lambda_max(&run, &g));
-    let e_max = run
-        .iter()
-        .filter(|p| p.t >= 3.0)
-        .map(|p| p.output.e.abs())
-        .fold(0.0, f64::max);
+    let e_max = run.iter().filter(|p| p.t >= 3.0).map(|p| p.output.e.abs()).fold(0.0, f64::max);
     eprintln!("kd 2, g2 1.2: max|e| {e_max:.5}, bound {e_bound:.5}");
     assert!(e_max <= e_bound);
 }
@@ -288,17 +235,10 @@ fn sigma_follows_the_reaching_law_without_disturbance() {
     for k in (1..run.len() - 1).filter(|&k| (run[k].t - 2.0).abs() > 1.5 * dt) {
         let sigma = run[k].output.sigma;
         let rate = (run[k + 1].output.sigma - run[k - 1].output.sigma) / (2.0 * dt);
-        let sat = if sigma.abs() > 0.05 {
-            sigma.signum()
-        } else {
-            sigma / 0.05
-        };
+        let sat = if sigma.abs() > 0.05 { sigma.signum() } else { sigma / 0.05 };
         let law = -g.kappa * sigma.abs().powf(g.eta) * sigma.signum() - g.gamma * sigma - 0.5 * sat;
         worst = worst.max((rate - law).abs());
     }
     eprintln!("sigma' vs reaching law: max deviation {worst:.3e}");
-    assert!(
-        worst < 1e-3,
-        "sigma' deviates from the reaching law by {worst}"
-    );
+    assert!(worst < 1e-3, "sigma' deviates from the reaching law by {worst}");
 }

@@ -13,18 +13,9 @@ fn partials_match_central_differences() {
             let m = p.model(0.0, x1, x2);
             let (px, mx) = (p.model(0.0, x1 + h, x2), p.model(0.0, x1 - h, x2));
             let (pv, mv) = (p.model(0.0, x1, x2 + h), p.model(0.0, x1, x2 - h));
-            assert!(
-                ((px.f - mx.f) / (2.0 * h) - m.df_dx1).abs() < tol,
-                "df/dx1 at {x1}, {x2}"
-            );
-            assert!(
-                ((pv.f - mv.f) / (2.0 * h) - m.df_dx2).abs() < tol,
-                "df/dx2 at {x1}, {x2}"
-            );
-            assert!(
-                ((px.b - mx.b) / (2.0 * h) - m.db_dx1).abs() < tol,
-                "db/dx1 at {x1}, {x2}"
-            );
+            assert!(((px.f - mx.f) / (2.0 * h) - m.df_dx1).abs() < tol, "df/dx1 at {x1}, {x2}");
+            assert!(((pv.f - mv.f) / (2.0 * h) - m.df_dx2).abs() < tol, "df/dx2 at {x1}, {x2}");
+            assert!(((px.b - mx.b) / (2.0 * h) - m.db_dx1).abs() < tol, "db/dx1 at {x1}, {x2}");
             assert!(((pv.b - mv.b) / (2.0 * h) - m.db_dx2).abs() < tol);
             assert_eq!(p.model(1.0, x1, x2), m, "time-invariant model");
         }
@@ -42,20 +33,12 @@ fn model_is_equation_29_and_acceleration_adds_the_paper_disturbance() {
     assert!((m.f - f).abs() < 1e-14 && (m.b - b).abs() < 1e-14);
     let d = 0.3 * x1.cos() + 0.2 * (std::f64::consts::PI * t).cos() + 0.1 * (1.5 * t).sin() * u;
     assert!((p.acceleration(t, x1, x2, u) - (f + b * u + d)).abs() < 1e-14);
-    assert!(
-        p.model(0.0, std::f64::consts::FRAC_PI_2, 0.0).b.abs() < 1e-15,
-        "b vanishes at pi/2"
-    );
+    assert!(p.model(0.0, std::f64::consts::FRAC_PI_2, 0.0).b.abs() < 1e-15, "b vanishes at pi/2");
 }
 
 #[test]
 fn sine_reference_derivatives_match_central_differences() {
-    let r = Sine {
-        amplitude: 0.7,
-        omega: 2.0,
-        phase: 0.3,
-        offset: 0.1,
-    };
+    let r = Sine { amplitude: 0.7, omega: 2.0, phase: 0.3, offset: 0.1 };
     let h = 1e-5;
     for k in 0..50 {
         let t = 0.1 * f64::from(k);

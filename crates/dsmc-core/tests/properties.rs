@@ -17,30 +17,15 @@ fn any_value() -> impl Strategy<Value = f64> {
 
 fn inputs() -> impl Strategy<Value = (Measurement<f64>, ReferenceValues<f64>, Model<f64>, f64)> {
     (
-        (
-            0.0..5.0f64,
-            any_value(),
-            any_value(),
-            proptest::option::of(any_value()),
-        ),
+        (0.0..5.0f64, any_value(), any_value(), proptest::option::of(any_value())),
         proptest::array::uniform4(any_value()),
         proptest::array::uniform8(any_value()),
         prop_oneof![4 => 1e-4..1e-2f64, 1 => any_value()],
     )
         .prop_map(|((t, x1, x2, acceleration), r, m, dt)| {
             (
-                Measurement {
-                    t,
-                    x1,
-                    x2,
-                    acceleration,
-                },
-                ReferenceValues {
-                    r: r[0],
-                    r1: r[1],
-                    r2: r[2],
-                    r3: r[3],
-                },
+                Measurement { t, x1, x2, acceleration },
+                ReferenceValues { r: r[0], r1: r[1], r2: r[2], r3: r[3] },
                 Model {
                     f: m[0],
                     b: m[1],

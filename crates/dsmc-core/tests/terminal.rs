@@ -8,11 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 #[test]
 fn coefficients_solve_equations_8_to_10_and_equal_the_printed_values() {
     let m = Matrix3::new(1.0, 1.0, 1.0, 3.0, 4.0, 5.0, 6.0, 12.0, 20.0);
-    let rhs = [
-        Vector3::new(-1.0, 0.0, 0.0),
-        Vector3::new(-1.0, -1.0, 0.0),
-        Vector3::new(-0.5, -1.0, -1.0),
-    ];
+    let rhs = [Vector3::new(-1.0, 0.0, 0.0), Vector3::new(-1.0, -1.0, 0.0), Vector3::new(-0.5, -1.0, -1.0)];
     let printed: [[f64; 3]; 3] = [[-10.0, 15.0, -6.0], [-6.0, 8.0, -3.0], [-1.5, 1.5, -0.5]];
     let lu = m.lu();
     for j in 0..3 {
@@ -24,30 +20,19 @@ fn coefficients_solve_equations_8_to_10_and_equal_the_printed_values() {
     }
 }
 
-const CASES: [(f64, f64, f64, f64); 4] = [
-    (0.5, -1.5, 3.0, 1.0),
-    (-0.2, 0.7, -9.0, 2.0),
-    (1e-3, 0.0, 0.0, 0.25),
-    (0.0, 0.0, 25.0, 3.5),
-];
+const CASES: [(f64, f64, f64, f64); 4] =
+    [(0.5, -1.5, 3.0, 1.0), (-0.2, 0.7, -9.0, 2.0), (1e-3, 0.0, 0.0, 0.25), (0.0, 0.0, 25.0, 3.5)];
 
 #[test]
 fn starts_at_the_initial_errors_and_vanishes_with_two_derivatives_at_t() {
     for (e0, e1, e2, t) in CASES {
         let l = TerminalFunction::new(e0, e1, e2, t);
         let at0 = l.eval(0.0);
-        assert!(
-            (at0.l - e0).abs() < 1e-15
-                && (at0.l1 - e1).abs() < 1e-15
-                && (at0.l2 - e2).abs() < 1e-14
-        );
+        assert!((at0.l - e0).abs() < 1e-15 && (at0.l1 - e1).abs() < 1e-15 && (at0.l2 - e2).abs() < 1e-14);
         // Just before T the polynomial itself must be ~0 (its value at T is exactly zero).
         let tol = 1e-12 * (e0.abs() + e1.abs() * t + e2.abs() * t * t) / t.powi(2).min(1.0);
         let near = l.eval(t * (1.0 - 1e-15));
-        assert!(
-            near.l.abs() < tol && near.l1.abs() < tol && near.l2.abs() < tol,
-            "{near:?} at T = {t}"
-        );
+        assert!(near.l.abs() < tol && near.l1.abs() < tol && near.l2.abs() < tol, "{near:?} at T = {t}");
         assert_eq!(l.eval(t), Default::default());
         assert_eq!(l.eval(t + 1.0), Default::default());
     }

@@ -1,8 +1,8 @@
 //! Every validation error, and that a failed step leaves the controller exactly as it was.
 
 use dsmc_core::{
-    AccelerationSource, Adaptation, Config, Controller, Error, InvertedPendulum, Measurement, Mode,
-    Plant, Reference, SimConfig, Sine, Switching, simulate,
+    AccelerationSource, Adaptation, Config, Controller, Error, InvertedPendulum, Measurement, Mode, Plant,
+    Reference, SimConfig, Sine, Switching, simulate,
 };
 
 fn rejects(change: impl Fn(&mut Config<f64>), expected: Error) {
@@ -24,49 +24,18 @@ fn construction_rejects_each_invalid_parameter() {
         rejects(|c| c.gains.eta = eta, Error::ExponentOutOfRange);
     }
     rejects(|c| c.gains.eta = f64::NAN, Error::NonFinite("eta"));
+    rejects(|c| c.switching = Switching::Saturation { phi: 0.0 }, Error::NotPositive("phi"));
+    rejects(|c| c.switching = Switching::Saturation { phi: -0.05 }, Error::NotPositive("phi"));
+    rejects(|c| c.adaptation = Adaptation::Adaptive { psi: 0.0, chi_hat0: 0.0 }, Error::NotPositive("psi"));
     rejects(
-        |c| c.switching = Switching::Saturation { phi: 0.0 },
-        Error::NotPositive("phi"),
-    );
-    rejects(
-        |c| c.switching = Switching::Saturation { phi: -0.05 },
-        Error::NotPositive("phi"),
-    );
-    rejects(
-        |c| {
-            c.adaptation = Adaptation::Adaptive {
-                psi: 0.0,
-                chi_hat0: 0.0,
-            }
-        },
-        Error::NotPositive("psi"),
-    );
-    rejects(
-        |c| {
-            c.adaptation = Adaptation::Adaptive {
-                psi: 4.5,
-                chi_hat0: -1.0,
-            }
-        },
+        |c| c.adaptation = Adaptation::Adaptive { psi: 4.5, chi_hat0: -1.0 },
         Error::Negative("chi_hat0"),
     );
-    rejects(
-        |c| c.adaptation = Adaptation::Fixed { chi: -0.1 },
-        Error::Negative("chi"),
-    );
-    rejects(
-        |c| c.terminal_time = 0.0,
-        Error::NotPositive("terminal_time"),
-    );
-    rejects(
-        |c| c.terminal_time = -1.0,
-        Error::NotPositive("terminal_time"),
-    );
+    rejects(|c| c.adaptation = Adaptation::Fixed { chi: -0.1 }, Error::Negative("chi"));
+    rejects(|c| c.terminal_time = 0.0, Error::NotPositive("terminal_time"));
+    rejects(|c| c.terminal_time = -1.0, Error::NotPositive("terminal_time"));
     rejects(|c| c.u0 = f64::NAN, Error::NonFinite("u0"));
-    rejects(
-        |c| c.output_limit = Some(0.0),
-        Error::NotPositive("output_limit"),
-    );
+    rejects(|c| c.output_limit = Some(0.0), Error::NotPositive("output_limit"));
     rejects(
         |c| {
             c.u0 = 2.0;
@@ -74,80 +43,37 @@ fn construction_rejects_each_invalid_parameter() {
         },
         Error::InitialOutputOutsideLimit,
     );
-    rejects(
-        |c| c.min_input_gain = 0.0,
-        Error::NotPositive("min_input_gain"),
-    );
+    rejects(|c| c.min_input_gain = 0.0, Error::NotPositive("min_input_gain"));
     assert!(Controller::new(Config::paper(1.0)).is_ok());
 }
 
 /// A controller that has run a few samples of the paper's loop, and the inputs of its next sample.
-fn running() -> (
-    Controller<f64>,
-    Measurement<f64>,
-    dsmc_core::ReferenceValues<f64>,
-    dsmc_core::Model<f64>,
-) {
+fn running() -> (Controller<f64>, Measurement<f64>, dsmc_core::ReferenceValues<f64>, dsmc_core::Model<f64>) {
     let mut c = Controller::new(Config::paper(1.0)).unwrap();
     let plant = InvertedPendulum::paper();
     let (x1, x2) = (0.5, -1.0);
     for k in 0..5 {
         let t = f64::from(k) * 1e-3;
-        let m = Measurement {
-            t,
-            x1,
-            x2,
-            acceleration: Some(plant.acceleration(t, x1, x2, c.state().u)),
-        };
-        c.step(&m, &Sine::paper().at(t), &plant.model(t, x1, x2), 1e-3)
-            .unwrap();
+        let m = Measurement { t, x1, x2, acceleration: Some(plant.acceleration(t, x1, x2, c.state().u)) };
+        c.step(&m, &Sine::paper().at(t), &plant.model(t, x1, x2), 1e-3).unwrap();
     }
     let t = 5e-3;
-    let m = Measurement {
-        t,
-        x1,
-        x2,
-        acceleration: Some(0.1),
-    };
+    let m = Measurement { t, x1, x2, acceleration: Some(0.1) };
     (c, m, Sine::paper().at(t), plant.model(t, x1, x2))
 }
 
 #[test]
 fn a_failed_step_reports_why_and_changes_nothing() {
-    type Case = (
-        &'static str,
-        fn(&mut Measurement<f64>, &mut dsmc_core::Model<f64>, &mut f64),
-        Error,
-    );
+    type Case = (&'static str, fn(&mut Measurement<f64>, &mut dsmc_core::Model<f64>, &mut f64), Error);
     let cases: [Case; 8] = [
         ("NaN x1", |m, _, _| m.x1 = f64::NAN, Error::NonFinite("x1")),
-        (
-            "inf x2",
-            |m, _, _| m.x2 = f64::INFINITY,
-            Error::NonFinite("x2"),
-        ),
-        (
-            "NaN acceleration",
-            |m, _, _| m.acceleration = Some(f64::NAN),
-            Error::NonFinite("acceleration"),
-        ),
+        ("inf x2", |m, _, _| m.x2 = f64::INFINITY, Error::NonFinite("x2")),
+        ("NaN acceleration", |m, _, _| m.acceleration = Some(f64::NAN), Error::NonFinite("acceleration")),
         ("NaN t", |m, _, _| m.t = f64::NAN, Error::NonFinite("t")),
         ("zero dt", |_, _, dt| *dt = 0.0, Error::NotPositive("dt")),
-        (
-            "negative dt",
-            |_, _, dt| *dt = -1e-3,
-            Error::NotPositive("dt"),
-        ),
-        (
-            "singular b",
-            |_, model, _| model.b = 1e-12,
-            Error::SingularInputGain,
-        ),
-        (
-            "time before start",
-            |m, _, _| m.t = -1.0,
-            Error::TimeBeforeStart,
-        ),
+        ("negative dt", |_, _, dt| *dt = -1e-3, Error::NotPositive("dt")),
+        ("singular b", |_, model, _| model.b = 1e-12, Error::SingularInputGain),
+        ("time before start", |m, _, _| m.t = -1.0, Error::TimeBeforeStart),
     ];
     for (what, spoil, expected) in cases {
         let (mut c, mut m, r, mut model) = running();
@@ -157,10 +83,7 @@ fn a_failed_step_reports_why_and_changes_nothing() {
         assert_eq!(c.step(&m, &r, &model, dt).unwrap_err(), expected, "{what}");
         assert_eq!(c, before, "{what}: state changed");
         let (_, good_m, _, good_model) = running();
-        assert!(
-            c.step(&good_m, &r, &good_model, 1e-3).is_ok(),
-            "{what}: controller still works"
-        );
+        assert!(c.step(&good_m, &r, &good_model, 1e-3).is_ok(), "{what}: controller still works");
     }
 }
 
@@ -168,12 +91,7 @@ fn a_failed_step_reports_why_and_changes_nothing() {
 fn a_failed_first_step_does_not_fix_the_terminal_function() {
     let mut c = Controller::new(Config::paper(1.0)).unwrap();
     let model = InvertedPendulum::paper().model(0.0, 0.5, -1.0);
-    let bad = Measurement {
-        t: 0.0,
-        x1: f64::NAN,
-        x2: -1.0,
-        acceleration: None,
-    };
+    let bad = Measurement { t: 0.0, x1: f64::NAN, x2: -1.0, acceleration: None };
     assert!(c.step(&bad, &Sine::paper().at(0.0), &model, 1e-3).is_err());
     assert!(c.start().is_none());
 }
@@ -183,16 +101,10 @@ fn non_finite_reference_and_model_are_rejected() {
     let (mut c, m, mut r, mut model) = running();
     let before = c;
     r.r3 = f64::NAN;
-    assert_eq!(
-        c.step(&m, &r, &model, 1e-3).unwrap_err(),
-        Error::NonFinite("reference")
-    );
+    assert_eq!(c.step(&m, &r, &model, 1e-3).unwrap_err(), Error::NonFinite("reference"));
     let r = Sine::paper().at(m.t);
     model.db_dx1 = f64::INFINITY;
-    assert!(matches!(
-        c.step(&m, &r, &model, 1e-3).unwrap_err(),
-        Error::NonFinite(_)
-    ));
+    assert!(matches!(c.step(&m, &r, &model, 1e-3).unwrap_err(), Error::NonFinite(_)));
     assert_eq!(c, before);
 }
 
@@ -201,10 +113,7 @@ fn overflow_is_reported_not_stored() {
     let (mut c, m, r, model) = running();
     let before = c;
     let huge = Measurement { x2: f64::MAX, ..m };
-    assert!(matches!(
-        c.step(&huge, &r, &model, 1e-3).unwrap_err(),
-        Error::Overflow(_)
-    ));
+    assert!(matches!(c.step(&huge, &r, &model, 1e-3).unwrap_err(), Error::Overflow(_)));
     assert_eq!(c, before);
 }
 
@@ -234,22 +143,10 @@ fn simulation_parameters_are_validated() {
         );
     }
     let mut c = Controller::new(Config::paper(1.0)).unwrap();
-    let sim = SimConfig::over(
-        1.0,
-        1e-3,
-        Mode::Sampled { plant_substeps: 0 },
-        AccelerationSource::Nominal,
-    )
-    .unwrap();
-    let err = simulate(
-        &mut c,
-        &InvertedPendulum::paper(),
-        &Sine::paper(),
-        [0.5, -1.0],
-        &sim,
-        |_| {},
-    )
-    .unwrap_err();
+    let sim =
+        SimConfig::over(1.0, 1e-3, Mode::Sampled { plant_substeps: 0 }, AccelerationSource::Nominal).unwrap();
+    let err =
+        simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |_| {}).unwrap_err();
     assert_eq!(err.error, Error::NotPositive("plant_substeps"));
 }
 
@@ -265,39 +162,21 @@ fn output_limit_holds_u_and_stops_adaptation() {
     let mut config = Config::<f64>::paper(1.0);
     config.output_limit = Some(2.0);
     let mut c = Controller::new(config).unwrap();
-    let sim = SimConfig::over(
-        10.0,
-        1e-3,
-        Mode::Sampled { plant_substeps: 1 },
-        AccelerationSource::Measured,
-    )
-    .unwrap();
+    let sim = SimConfig::over(10.0, 1e-3, Mode::Sampled { plant_substeps: 1 }, AccelerationSource::Measured)
+        .unwrap();
     let (mut max_u, mut saturated, mut chi_while_saturated) = (0.0f64, 0usize, true);
     let mut last_chi = 0.0;
-    simulate(
-        &mut c,
-        &InvertedPendulum::paper(),
-        &Sine::paper(),
-        [0.5, -1.0],
-        &sim,
-        |p| {
-            max_u = max_u.max(p.output.u.abs());
-            if p.output.saturated {
-                saturated += 1;
-                chi_while_saturated &= p.output.chi_hat_dot == 0.0 && p.output.u_dot == 0.0;
-            }
-            last_chi = p.output.chi_hat;
-        },
-    )
+    simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |p| {
+        max_u = max_u.max(p.output.u.abs());
+        if p.output.saturated {
+            saturated += 1;
+            chi_while_saturated &= p.output.chi_hat_dot == 0.0 && p.output.u_dot == 0.0;
+        }
+        last_chi = p.output.chi_hat;
+    })
     .unwrap();
     assert!(max_u <= 2.0, "|u| {max_u} exceeds the limit");
-    assert!(
-        saturated > 0,
-        "the limit was reached (unlimited |u| peaks near 7 N)"
-    );
-    assert!(
-        chi_while_saturated,
-        "anti-windup: u' and chi^' held at 0 while saturated"
-    );
+    assert!(saturated > 0, "the limit was reached (unlimited |u| peaks near 7 N)");
+    assert!(chi_while_saturated, "anti-windup: u' and chi^' held at 0 while saturated");
     assert!(last_chi > 0.0);
 }

@@ -40,16 +40,7 @@ impl<R: crate::Real> Model<R> {
 
     /// All eight values, in field order (for validation).
     pub(crate) fn values(&self) -> [R; 8] {
-        [
-            self.f,
-            self.b,
-            self.df_dx1,
-            self.df_dx2,
-            self.df_dt,
-            self.db_dx1,
-            self.db_dx2,
-            self.db_dt,
-        ]
+        [self.f, self.b, self.df_dx1, self.df_dx2, self.df_dt, self.db_dx1, self.db_dx2, self.db_dt]
     }
 }
 

@@ -54,26 +54,14 @@ pub struct SimConfig<R> {
 
 impl<R: Real> SimConfig<R> {
     /// From t = 0 to `t_final` (rounded to whole steps) with step `dt`.
-    pub fn over(
-        t_final: R,
-        dt: R,
-        mode: Mode,
-        acceleration: AccelerationSource,
-    ) -> Result<Self, Error> {
+    pub fn over(t_final: R, dt: R, mode: Mode, acceleration: AccelerationSource) -> Result<Self, Error> {
         positive(dt, "dt")?;
         positive(t_final, "t_final")?;
-        let ratio: f64 =
-            nalgebra::try_convert(t_final / dt).ok_or(Error::NonFinite("t_final / dt"))?;
+        let ratio: f64 = nalgebra::try_convert(t_final / dt).ok_or(Error::NonFinite("t_final / dt"))?;
         if ratio.is_nan() || ratio >= 1e15 {
             return Err(Error::Overflow("t_final / dt"));
         }
-        Ok(Self {
-            t0: R::zero(),
-            dt,
-            steps: (ratio + 0.5) as usize,
-            mode,
-            acceleration,
-        })
+        Ok(Self { t0: R::zero(), dt, steps: (ratio + 0.5) as usize, mode, acceleration })
     }
 }
 
@@ -105,11 +93,7 @@ pub struct SimError<R> {
 
 impl<R: core::fmt::Display> core::fmt::Display for SimError<R> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "simulation stopped at step {} (t = {}): {}",
-            self.step, self.t, self.error
-        )
+        write!(f, "simulation stopped at step {} (t = {}): {}", self.step, self.t, self.error)
     }
 }
 
@@ -129,44 +113,24 @@ pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     config: &SimConfig<R>,
     record: impl FnMut(&Sample<R>),
 ) -> Result<[R; 2], SimError<R>> {
-    let fail = |error| SimError {
-        step: 0,
-        t: config.t0,
-        error,
-    };
+    let fail = |error| SimError { step: 0, t: config.t0, error };
     positive(config.dt, "dt").map_err(fail)?;
     match config.mode {
         Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
         Mode::Sampled { plant_substeps: 0 } => Err(fail(Error::NotPositive("plant_substeps"))),
-        Mode::Sampled { plant_substeps } => sampled(
-            controller,
-            plant,
-            reference,
-            x0,
-            config,
-            plant_substeps,
-            record,
-        ),
+        Mode::Sampled { plant_substeps } => {
+            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+        }
     }
 }
 
 /// The measurement at (t, x), with the acceleration the source chose given the plant's true one.
-fn measure<R: Real>(
-    source: AccelerationSource,
-    t: R,
-    x: &[R; 2],
-    true_acceleration: R,
-) -> Measurement<R> {
+fn measure<R: Real>(source: AccelerationSource, t: R, x: &[R; 2], true_acceleration: R) -> Measurement<R> {
     let acceleration = match source {
         AccelerationSource::Measured => Some(true_acceleration),
         AccelerationSource::Nominal => None,
     };
-    Measurement {
-        t,
-        x1: x[0],
-        x2: x[1],
-        acceleration,
-    }
+    Measurement { t, x1: x[0], x2: x[1], acceleration }
 }
 
 fn time_of<R: Real>(config: &SimConfig<R>, k: usize) -> R {
@@ -188,32 +152,17 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let t = time_of(config, k);
         let fail = |error| SimError { step: k, t, error };
         let r = reference.at(t);
-        let m = measure(
-            config.acceleration,
-            t,
-            &x,
-            plant.acceleration(t, x[0], x[1], controller.held()),
-        );
-        let output = controller
-            .step(&m, &r, &plant.model(t, x[0], x[1]), config.dt)
-            .map_err(fail)?;
-        record(&Sample {
-            t,
-            x1: x[0],
-            x2: x[1],
-            reference: r,
-            output,
-        });
+        let m = measure(config.acceleration, t, &x, plant.acceleration(t, x[0], x[1], controller.held()));
+        let output = controller.step(&m, &r, &plant.model(t, x[0], x[1]), config.dt).map_err(fail)?;
+        record(&Sample { t, x1: x[0], x2: x[1], reference: r, output });
         if k == config.steps {
             break;
         }
         let u = output.u;
         for j in 0..plant_substeps {
             let tj = t + lit::<R>(f64::from(j)) * h;
-            x = rk4(tj, &x, h, |t, x| {
-                Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)])
-            })
-            .map_err(fail)?;
+            x = rk4(tj, &x, h, |t, x| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]))
+                .map_err(fail)?;
         }
     }
     Ok(x)
@@ -240,17 +189,9 @@ fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let model = plant.model(t, x0[0], x0[1]);
         let states = controller.states();
         let begin = |c: &mut C| -> Result<(), Error> {
-            let u = c.control(
-                &states,
-                &measure(AccelerationSource::Nominal, t, &x0, R::zero()),
-                &r,
-                &model,
-            )?;
-            c.begin(
-                &measure(source, t, &x0, plant.acceleration(t, x0[0], x0[1], u)),
-                &r,
-                &model,
-            )
+            let u =
+                c.control(&states, &measure(AccelerationSource::Nominal, t, &x0, R::zero()), &r, &model)?;
+            c.begin(&measure(source, t, &x0, plant.acceleration(t, x0[0], x0[1], u)), &r, &model)
         };
         begin(controller).map_err(|error| SimError { step: 0, t, error })?;
     }
@@ -259,24 +200,10 @@ fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let (x, states) = ([z[0], z[1]], [z[2], z[3], z[4]]);
         let r = reference.at(t);
         let model = plant.model(t, x[0], x[1]);
-        let u = ctrl.control(
-            &states,
-            &measure(AccelerationSource::Nominal, t, &x, R::zero()),
-            &r,
-            &model,
-        )?;
+        let u = ctrl.control(&states, &measure(AccelerationSource::Nominal, t, &x, R::zero()), &r, &model)?;
         let true_acceleration = plant.acceleration(t, x[0], x[1], u);
-        let (out, rates) = ctrl.rates(
-            &states,
-            &measure(source, t, &x, true_acceleration),
-            &r,
-            &model,
-        )?;
-        Ok((
-            [z[1], true_acceleration, rates[0], rates[1], rates[2]],
-            out,
-            r,
-        ))
+        let (out, rates) = ctrl.rates(&states, &measure(source, t, &x, true_acceleration), &r, &model)?;
+        Ok(([z[1], true_acceleration, rates[0], rates[1], rates[2]], out, r))
     };
     let s0 = controller.states();
     let mut z: Joint<R> = [x0[0], x0[1], s0[0], s0[1], s0[2]];
@@ -284,18 +211,11 @@ fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let t = time_of(config, k);
         let fail = |error| SimError { step: k, t, error };
         let (k1, output, r) = rhs(t, &z).map_err(fail)?;
-        record(&Sample {
-            t,
-            x1: z[0],
-            x2: z[1],
-            reference: r,
-            output,
-        });
+        record(&Sample { t, x1: z[0], x2: z[1], reference: r, output });
         if k == config.steps {
             break;
         }
-        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d))
-            .map_err(fail)?;
+        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d)).map_err(fail)?;
         let states = ctrl.project([z[2], z[3], z[4]]);
         (z[2], z[3], z[4]) = (states[0], states[1], states[2]);
         if !z.iter().all(|v| v.is_finite()) {

@@ -26,9 +26,7 @@ pub fn rk4_from_k1<R: Real, const N: usize, E>(
     let k4 = rhs(t + h, &axpy(x, h, &k3))?;
     let sixth = h / lit::<R>(6.0);
     let two = lit::<R>(2.0);
-    Ok(core::array::from_fn(|i| {
-        x[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i])
-    }))
+    Ok(core::array::from_fn(|i| x[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i])))
 }
 
 /// One RK4 step of x' = rhs(t, x) from (t, x) over h. Cost: four `rhs` evaluations.

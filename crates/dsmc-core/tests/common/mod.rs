@@ -2,8 +2,7 @@
 #![allow(dead_code)]
 
 use dsmc_core::{
-    AccelerationSource, Config, Controller, InvertedPendulum, Mode, Real, Sample, SimConfig, Sine,
-    simulate,
+    AccelerationSource, Config, Controller, InvertedPendulum, Mode, Real, Sample, SimConfig, Sine, simulate,
 };
 
 /// The paper's closed loop (Section 4) from x(0) = [0.5, -1], recording every sample.
@@ -14,14 +13,7 @@ pub fn paper_run<R: Real>(
     mode: Mode,
     source: AccelerationSource,
 ) -> Vec<Sample<R>> {
-    run(
-        config,
-        &InvertedPendulum::paper(),
-        t_final,
-        dt,
-        mode,
-        source,
-    )
+    run(config, &InvertedPendulum::paper(), t_final, dt, mode, source)
 }
 
 /// A closed loop on `plant` tracking the paper's reference.
@@ -34,19 +26,12 @@ pub fn run<R: Real>(
     source: AccelerationSource,
 ) -> Vec<Sample<R>> {
     let mut controller = Controller::new(config).expect("valid config");
-    let sim = SimConfig::over(
-        nalgebra::convert(t_final),
-        nalgebra::convert(dt),
-        mode,
-        source,
-    )
-    .expect("valid sim");
+    let sim =
+        SimConfig::over(nalgebra::convert(t_final), nalgebra::convert(dt), mode, source).expect("valid sim");
     let mut samples = Vec::with_capacity(sim.steps + 1);
     let x0 = [nalgebra::convert(0.5), nalgebra::convert(-1.0)];
-    simulate(&mut controller, plant, &Sine::paper(), x0, &sim, |s| {
-        samples.push(*s)
-    })
-    .expect("simulation runs");
+    simulate(&mut controller, plant, &Sine::paper(), x0, &sim, |s| samples.push(*s))
+        .expect("simulation runs");
     samples
 }
 

@@ -1,0 +1,104 @@
+//! The law (13) / (23) for one channel, up to the input matrix: shared by the scalar controller
+//! (which divides by b) and the N-channel one (which solves with B).
+
+use crate::manifold::{Errors, pid_manifold, surface, surface_rate};
+use crate::real::signed_power;
+use crate::{Adaptation, Config, Output, Real, TerminalValues};
+
+/// One channel's signals at an instant.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ChannelInputs<R> {
+    /// e, e', and e'' from the acceleration the caller chose (measured or nominal).
+    pub errors: Errors<R>,
+    /// The nominal e'' = (f + B u)_i - x1d''_i (d = 0).
+    pub nominal_e2: R,
+    /// The nominal e''' without the B u' term: (f' + B' u)_i - x1d'''_i.
+    pub nominal_e3: R,
+    /// int(s) of this channel.
+    pub integral_s: R,
+    /// chi (fixed) or chi^ of this channel.
+    pub chi_hat: R,
+}
+
+/// The channel's surfaces and the three terms of the braces of (13), divided by kd g2, so that
+/// u' = -B^-1 (equivalent + reaching + switching).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ChannelTerms<R> {
+    pub terminal: TerminalValues<R>,
+    pub s: R,
+    pub s_dot: R,
+    pub sigma: R,
+    /// (kp s'_n + ki s + kd s''_n) / (kd g2), with s'_n, s''_n the nominal s', s'' without B u'.
+    pub equivalent: R,
+    /// (kappa |sigma|^eta sgn(sigma) + gamma sigma) / (kd g2).
+    pub reaching: R,
+    /// chi sw(sigma) / (kd g2).
+    pub switching: R,
+}
+
+/// Eq. (4), (11), (16) and the braces of (13) for one channel, as derived in NOTES.md:
+/// kd [g1 (f + B u - x1d'' - l'') + g2 (f' + B' u - x1d''' - l''')], not the printed x2d' and l''.
+/// Cost: about 50 flops, one `powf`, one division.
+#[inline(always)]
+pub(crate) fn channel_terms<R: Real>(
+    config: &Config<R>,
+    l: TerminalValues<R>,
+    c: &ChannelInputs<R>,
+) -> ChannelTerms<R> {
+    let g = &config.gains;
+    let s = surface(g.g1, g.g2, &c.errors, &l);
+    let s_dot = surface_rate(g.g1, g.g2, &c.errors, &l);
+    let sigma = pid_manifold(g.kp, g.ki, g.kd, s, c.integral_s, s_dot);
+    let nominal = Errors { e2: c.nominal_e2, ..c.errors };
+    let s_dot_nominal = surface_rate(g.g1, g.g2, &nominal, &l);
+    let s_ddot_nominal = g.g1 * (c.nominal_e2 - l.l2) + g.g2 * (c.nominal_e3 - l.l3);
+    let scale = R::one() / (g.kd * g.g2);
+    ChannelTerms {
+        terminal: l,
+        s,
+        s_dot,
+        sigma,
+        equivalent: (g.kp * s_dot_nominal + g.ki * s + g.kd * s_ddot_nominal) * scale,
+        reaching: (g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma) * scale,
+        switching: c.chi_hat * config.switching.apply(sigma) * scale,
+    }
+}
+
+/// The channel's [`Output`] from its terms and its part of u' = -B^-1 (...): applies the output
+/// limit's anti-windup (u' and chi^' held at 0 while u pushes past the limit) and adaptation (22).
+#[inline(always)]
+pub(crate) fn channel_output<R: Real>(
+    config: &Config<R>,
+    u: R,
+    acceleration: R,
+    c: &ChannelInputs<R>,
+    t: &ChannelTerms<R>,
+    parts: [R; 3],
+) -> Output<R> {
+    let [u_dot_equivalent, u_dot_reaching, u_dot_switching] = parts;
+    let law = u_dot_equivalent + u_dot_reaching + u_dot_switching;
+    let saturated = config
+        .output_limit
+        .is_some_and(|limit| (u >= limit && law > R::zero()) || (u <= -limit && law < R::zero()));
+    let chi_hat_dot = match config.adaptation {
+        Adaptation::Adaptive { psi, .. } if !saturated => psi * t.sigma.abs(),
+        _ => R::zero(),
+    };
+    Output {
+        u,
+        u_dot: if saturated { R::zero() } else { law },
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e: c.errors.e,
+        e_dot: c.errors.e1,
+        acceleration,
+        terminal: t.terminal,
+        s: t.s,
+        s_dot: t.s_dot,
+        sigma: t.sigma,
+        chi_hat: c.chi_hat,
+        chi_hat_dot,
+        saturated,
+    }
+}
