@@ -1,0 +1,35 @@
+//! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
+//! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
+
+mod controller;
+mod convert;
+mod errors;
+mod gains;
+mod plant;
+mod reference;
+mod simulate;
+
+/// The compiled core of the dsmc package (import from `dsmc`, not from here).
+#[pyo3::pymodule]
+mod _dsmc {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::controller::{ControllerState, PyController, StepOutput};
+    #[pymodule_export]
+    use crate::errors::DsmcError;
+    #[pymodule_export]
+    use crate::gains::PyGains;
+    #[pymodule_export]
+    use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
+    #[pymodule_export]
+    use crate::reference::PySine;
+    #[pymodule_export]
+    use crate::simulate::{Simulation, simulate};
+
+    /// The package version, from Cargo.
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}

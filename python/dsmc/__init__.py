@@ -1,0 +1,50 @@
+"""dsmc: adaptive chattering-free PID sliding mode control with dynamic sliding manifolds.
+
+After S. Mobayen, "An adaptive chattering-free PID sliding mode control based on dynamic sliding
+manifolds for a class of uncertain nonlinear systems", Nonlinear Dynamics (2015),
+DOI 10.1007/s11071-015-2137-7. The controller, the paper's inverted pendulum and the closed-loop
+simulator are the Rust crate dsmc-core; this package drives them from Python:
+
+>>> import dsmc
+>>> controller = dsmc.Controller(dsmc.Gains.paper(), terminal_time=1.0)
+>>> sim = dsmc.simulate(controller, dsmc.InvertedPendulum(), dsmc.Sine.paper(), [0.5, -1.0],
+...                     horizon=10.0, dt=1e-3)
+>>> bool(abs(sim.e[-1]) < 1e-3)
+True
+
+Step by step (what firmware runs once per sample): ``Controller.step``. Whole runs in Rust, with
+the results as NumPy arrays: ``simulate``. Figures: ``dsmc.plotting`` (needs the ``plot`` extra).
+Every error from the core raises ``DsmcError``, a ``ValueError``.
+"""
+
+from dsmc._dsmc import (
+    Controller,
+    ControllerState,
+    Disturbance,
+    DsmcError,
+    Gains,
+    InvertedPendulum,
+    Model,
+    Simulation,
+    Sine,
+    StepOutput,
+    __version__,
+    simulate,
+)
+from dsmc.plant import Plant
+
+__all__ = [
+    "Controller",
+    "ControllerState",
+    "Disturbance",
+    "DsmcError",
+    "Gains",
+    "InvertedPendulum",
+    "Model",
+    "Plant",
+    "Simulation",
+    "Sine",
+    "StepOutput",
+    "__version__",
+    "simulate",
+]

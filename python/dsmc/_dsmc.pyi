@@ -1,0 +1,438 @@
+"""Type stubs of the compiled module dsmc._dsmc (import its names from ``dsmc``)."""
+
+from collections.abc import Callable, Sequence
+from typing import Literal, SupportsFloat, final
+
+import numpy as np
+import numpy.typing as npt
+
+from dsmc.plant import Plant
+
+__version__: str
+
+_Vector = Sequence[SupportsFloat] | npt.NDArray[np.floating]
+_F64 = npt.NDArray[np.float64]
+_ReferenceFunction = Callable[[float], _Vector]
+_Reference = Sine | float | _ReferenceFunction
+
+class DsmcError(ValueError):
+    """An error reported by the dsmc core, with the core's message; the controller is unchanged."""
+
+@final
+class Gains:
+    """Gains of the surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13)."""
+
+    def __init__(
+        self,
+        *,
+        kp: float = 4.0,
+        ki: float = 2.0,
+        kd: float = 1.0,
+        g1: float = 5.0,
+        g2: float = 0.6,
+        gamma: float = 3.0,
+        kappa: float = 15.0,
+        eta: float = 0.6,
+    ) -> None: ...
+    @staticmethod
+    def paper() -> Gains:
+        """The paper's Section 4: kp 4, ki 2, kd 1, g1 5, g2 0.6, gamma 3, kappa 15, eta 3/5."""
+    @property
+    def kp(self) -> float:
+        """Proportional gain kp > 0 of sigma (eq. 11)."""
+    @property
+    def ki(self) -> float:
+        """Integral gain ki > 0 of sigma (eq. 11)."""
+    @property
+    def kd(self) -> float:
+        """Derivative gain kd > 0 of sigma (eq. 11); the law divides by kd g2 b."""
+    @property
+    def g1(self) -> float:
+        """Weight g1 > 0 of the error in s (eq. 4)."""
+    @property
+    def g2(self) -> float:
+        """Weight g2 > 0 of the error rate in s (eq. 4); the law divides by kd g2 b."""
+    @property
+    def gamma(self) -> float:
+        """Linear reaching gain gamma >= 0 (eq. 13)."""
+    @property
+    def kappa(self) -> float:
+        """Finite-time reaching gain kappa >= 0 (eq. 13)."""
+    @property
+    def eta(self) -> float:
+        """Exponent 0 < eta < 1 of the finite-time reaching term (eq. 13, 21)."""
+    def as_dict(self) -> dict[str, float]:
+        """The gains as a dict {name: value}."""
+
+@final
+class Model:
+    """The nominal model at one (x, t): f, b and their first partial derivatives (eq. 2)."""
+
+    def __init__(
+        self,
+        *,
+        f: float,
+        b: float,
+        df_dx1: float = 0.0,
+        df_dx2: float = 0.0,
+        df_dt: float = 0.0,
+        db_dx1: float = 0.0,
+        db_dx2: float = 0.0,
+        db_dt: float = 0.0,
+    ) -> None: ...
+    @property
+    def f(self) -> float:
+        """f(x, t)."""
+    @property
+    def b(self) -> float:
+        """b(x, t), the input gain; the law divides by kd g2 b."""
+    @property
+    def df_dx1(self) -> float:
+        """df/dx1."""
+    @property
+    def df_dx2(self) -> float:
+        """df/dx2."""
+    @property
+    def df_dt(self) -> float:
+        """df/dt."""
+    @property
+    def db_dx1(self) -> float:
+        """db/dx1."""
+    @property
+    def db_dx2(self) -> float:
+        """db/dx2."""
+    @property
+    def db_dt(self) -> float:
+        """db/dt."""
+    def nominal_acceleration(self, u: float) -> float:
+        """The nominal acceleration f + b u (eq. 2 with d = 0)."""
+
+@final
+class Disturbance:
+    """d = state_amp cos(x1) + time_amp cos(time_freq t) + input_amp sin(input_freq t) u."""
+
+    def __init__(
+        self,
+        *,
+        state_amp: float = 0.3,
+        time_amp: float = 0.2,
+        time_freq: float = ...,
+        input_amp: float = 0.1,
+        input_freq: float = 1.5,
+    ) -> None: ...
+    @staticmethod
+    def paper() -> Disturbance:
+        """The paper's d = 0.3 cos(x1) + 0.2 cos(pi t) + 0.1 sin(1.5 t) u."""
+    @staticmethod
+    def none() -> Disturbance:
+        """No disturbance (d = 0)."""
+    @property
+    def state_amp(self) -> float:
+        """Amplitude of the cos(x1) term (paper: 0.3)."""
+    @property
+    def time_amp(self) -> float:
+        """Amplitude of the time-varying term (paper: 0.2)."""
+    @property
+    def time_freq(self) -> float:
+        """Angular frequency of the time-varying term, rad/s (paper: pi)."""
+    @property
+    def input_amp(self) -> float:
+        """Amplitude of the input-gain uncertainty (paper: 0.1)."""
+    @property
+    def input_freq(self) -> float:
+        """Angular frequency of the input-gain uncertainty, rad/s (paper: 1.5)."""
+    def __call__(self, t: float, x1: float, u: float) -> float:
+        """d(t, x1, u)."""
+
+@final
+class InvertedPendulum:
+    """The inverted pendulum of eq. (29): angle x1 (rad), rate x2 (rad/s), force u (N)."""
+
+    def __init__(
+        self,
+        *,
+        cart_mass: float = 1.0,
+        pole_mass: float = 0.1,
+        half_length: float = 0.5,
+        gravity: float = 9.8,
+        disturbance: Disturbance | None = None,
+    ) -> None: ...
+    @staticmethod
+    def paper() -> InvertedPendulum:
+        """The paper's pendulum and disturbance (Section 4)."""
+    @property
+    def cart_mass(self) -> float:
+        """Cart mass m_c, kg (paper: 1)."""
+    @property
+    def pole_mass(self) -> float:
+        """Pole mass m_p, kg (paper: 0.1)."""
+    @property
+    def half_length(self) -> float:
+        """Pole half-length l_p, m (paper: 0.5)."""
+    @property
+    def gravity(self) -> float:
+        """Gravity g, m/s^2 (paper: 9.8)."""
+    @property
+    def disturbance(self) -> Disturbance:
+        """The disturbance added to the true acceleration."""
+    def model(self, t: float, x: _Vector) -> Model:
+        """The nominal model f, b and partials of eq. (29) at time t and state x = (x1, x2)."""
+    def acceleration(self, t: float, x: _Vector, u: float) -> float:
+        """The true acceleration x2' = f + b u + d(x, t, u)."""
+    def step(self, x: _Vector, u: float, t: float, dt: float) -> _F64:
+        """The state (x1, x2) after one RK4 step of length dt from x at time t, u held."""
+
+@final
+class Sine:
+    """x1d = offset + amplitude sin(omega t + phase); the paper's is 0.5 sin(t) (eq. 30)."""
+
+    def __init__(
+        self, amplitude: float, omega: float = 1.0, phase: float = 0.0, offset: float = 0.0
+    ) -> None: ...
+    @staticmethod
+    def paper() -> Sine:
+        """x1d = 0.5 sin(t), eq. (30)."""
+    @property
+    def amplitude(self) -> float:
+        """Amplitude."""
+    @property
+    def omega(self) -> float:
+        """Angular frequency, rad/s."""
+    @property
+    def phase(self) -> float:
+        """Phase, rad."""
+    @property
+    def offset(self) -> float:
+        """Constant offset."""
+    def at(self, t: float) -> tuple[float, float, float, float]:
+        """(x1d, x1d', x1d'', x1d''') at t."""
+
+@final
+class ControllerState:
+    """The controller's integrated states."""
+
+    @property
+    def u(self) -> float:
+        """The control u, the integral of u'."""
+    @property
+    def integral_s(self) -> float:
+        """The integral of s in sigma (eq. 11)."""
+    @property
+    def chi_hat(self) -> float:
+        """The switching gain chi^ (eq. 22), or the fixed chi."""
+
+@final
+class StepOutput:
+    """Everything one controller step computed."""
+
+    @property
+    def u(self) -> float:
+        """The control to hold until the next step: u(t + dt), clamped to the output limit."""
+    @property
+    def u_dot(self) -> float:
+        """u' as integrated: the law (13), or 0 while the output limit holds u."""
+    @property
+    def u_dot_equivalent(self) -> float:
+        """Part of u' that cancels the nominal dynamics."""
+    @property
+    def u_dot_reaching(self) -> float:
+        """Part of u' from the reaching law."""
+    @property
+    def u_dot_switching(self) -> float:
+        """Part of u' from the switching term."""
+    @property
+    def e(self) -> float:
+        """Tracking error e = x1 - x1d."""
+    @property
+    def e_dot(self) -> float:
+        """Tracking error rate e' = x2 - x1d'."""
+    @property
+    def acceleration(self) -> float:
+        """The acceleration x2' used: measured, or the nominal f + b u."""
+    @property
+    def l(self) -> float:  # noqa: E743
+        """The terminal function l(t) (eq. 7)."""
+    @property
+    def l_dot(self) -> float:
+        """l'(t)."""
+    @property
+    def l_ddot(self) -> float:
+        """l''(t)."""
+    @property
+    def l_dddot(self) -> float:
+        """l'''(t)."""
+    @property
+    def s(self) -> float:
+        """Dynamic sliding surface s (eq. 4)."""
+    @property
+    def s_dot(self) -> float:
+        """Its derivative s' (eq. 16)."""
+    @property
+    def sigma(self) -> float:
+        """PID sliding manifold sigma (eq. 11)."""
+    @property
+    def chi_hat(self) -> float:
+        """The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update."""
+    @property
+    def chi_hat_dot(self) -> float:
+        """chi^' = psi |sigma| (eq. 22)."""
+    @property
+    def saturated(self) -> bool:
+        """True while the output limit holds u."""
+    def as_dict(self) -> dict[str, float | bool]:
+        """The fields as a dict {name: value}."""
+
+class Controller:
+    """The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi)."""
+
+    def __init__(
+        self,
+        gains: Gains | None = None,
+        *,
+        terminal_time: float = 1.0,
+        switching: Literal["saturation", "sign"] = "saturation",
+        phi: float | None = None,
+        psi: float | None = None,
+        chi_hat0: float | None = None,
+        chi: float | None = None,
+        u0: float = 0.0,
+        output_limit: float | None = None,
+        min_input_gain: float | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        dt: float,
+        acceleration: float | None = None,
+    ) -> StepOutput:
+        """One sample: the law at (t, x), then u, int(s), chi^ integrated over dt."""
+    def reset(self) -> None:
+        """Back to the initial state; the next step fixes a new terminal function."""
+    def copy(self) -> Controller:
+        """An independent copy, state included."""
+    @property
+    def state(self) -> ControllerState:
+        """The integrated states (u, int(s), chi^)."""
+    @property
+    def u(self) -> float:
+        """The control u held now."""
+    @property
+    def integral_s(self) -> float:
+        """The integral of s in sigma (eq. 11)."""
+    @property
+    def chi_hat(self) -> float:
+        """The switching gain now."""
+    @property
+    def t0(self) -> float | None:
+        """The time of the first step; None before it."""
+    @property
+    def gains(self) -> Gains:
+        """The gains."""
+    @property
+    def terminal_time(self) -> float:
+        """The terminal time T, s (eq. 7)."""
+    @property
+    def switching(self) -> Literal["saturation", "sign"]:
+        """"saturation" (eq. 28) or "sign" (eq. 13)."""
+    @property
+    def phi(self) -> float | None:
+        """The boundary-layer thickness Phi, or None for sign switching."""
+    @property
+    def adaptive(self) -> bool:
+        """True for the adaptive chi^ (eq. 22), False for a fixed chi."""
+    @property
+    def psi(self) -> float | None:
+        """The adaptation rate psi, or None for a fixed chi."""
+    @property
+    def chi_hat0(self) -> float | None:
+        """The initial estimate chi^(0), or None for a fixed chi."""
+    @property
+    def chi(self) -> float | None:
+        """The fixed switching gain chi, or None when adaptive."""
+    @property
+    def u0(self) -> float:
+        """u(0), the control before the first step."""
+    @property
+    def output_limit(self) -> float | None:
+        """The bound u_max on |u|, or None."""
+    @property
+    def min_input_gain(self) -> float:
+        """A step fails where |b(x, t)| < min_input_gain."""
+
+@final
+class Simulation:
+    """The recorded signals of a simulation, one entry per sample, as NumPy arrays."""
+
+    @property
+    def t(self) -> _F64:
+        """Time, s."""
+    @property
+    def x(self) -> _F64:
+        """Plant state (x1, x2), shape (n, 2)."""
+    @property
+    def u(self) -> _F64:
+        """The control (continuous: u(t); sampled: the value held over [t, t + dt])."""
+    @property
+    def u_dot(self) -> _F64:
+        """u'."""
+    @property
+    def u_dot_equivalent(self) -> _F64:
+        """Part of u' that cancels the nominal dynamics."""
+    @property
+    def u_dot_reaching(self) -> _F64:
+        """Part of u' from the reaching law."""
+    @property
+    def u_dot_switching(self) -> _F64:
+        """Part of u' from the switching term."""
+    @property
+    def e(self) -> _F64:
+        """Tracking error e = x1 - x1d."""
+    @property
+    def e_dot(self) -> _F64:
+        """Tracking error rate e' = x2 - x1d'."""
+    @property
+    def acceleration(self) -> _F64:
+        """The acceleration x2' the controller used."""
+    @property
+    def s(self) -> _F64:
+        """Dynamic sliding surface s (eq. 4)."""
+    @property
+    def s_dot(self) -> _F64:
+        """s' (eq. 16)."""
+    @property
+    def sigma(self) -> _F64:
+        """PID sliding manifold sigma (eq. 11)."""
+    @property
+    def chi_hat(self) -> _F64:
+        """The switching gain chi^."""
+    @property
+    def chi_hat_dot(self) -> _F64:
+        """chi^' = psi |sigma| (eq. 22)."""
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]:
+        """True where the output limit held u."""
+    @property
+    def reference(self) -> _F64:
+        """The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4)."""
+    @property
+    def terminal(self) -> _F64:
+        """The terminal function (l, l', l'', l'''), shape (n, 4)."""
+    def __len__(self) -> int: ...
+
+def simulate(
+    controller: Controller,
+    plant: InvertedPendulum | Plant,
+    reference: _Reference,
+    x0: _Vector,
+    *,
+    horizon: float,
+    dt: float,
+    mode: Literal["continuous", "sampled"] = "continuous",
+    acceleration: Literal["measured", "nominal"] = "measured",
+    plant_substeps: int | None = None,
+    t0: float = 0.0,
+) -> Simulation:
+    """The closed loop in Rust from x0 over `horizon` seconds; the controller advances on success."""
