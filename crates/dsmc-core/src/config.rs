@@ -1,8 +1,9 @@
 //! Parameters of the controller, validated once at construction.
 
 use crate::error::{Error, finite, non_negative, positive};
+use crate::real::all_finite;
 use crate::real::lit;
-use crate::{Adaptation, Real, Switching};
+use crate::{Adaptation, Output, Real, State, Switching};
 
 /// Gains of the sliding surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,5 +121,38 @@ impl<R: Real> Config<R> {
         }
         positive(self.min_input_gain, "min_input_gain")?;
         Ok(())
+    }
+
+    /// The controller's state before its first step: u(0), int(s) = 0, chi^(0) or chi.
+    pub(crate) fn initial_state(&self) -> State<R> {
+        let chi_hat = match self.adaptation {
+            Adaptation::Fixed { chi } => chi,
+            Adaptation::Adaptive { chi_hat0, .. } => chi_hat0,
+        };
+        State { u: self.u0, integral_s: R::zero(), chi_hat }
+    }
+
+    /// u clamped to [-u_max, u_max] when an output limit is set.
+    #[inline(always)]
+    pub(crate) fn clamp(&self, u: R) -> R {
+        match self.output_limit {
+            Some(limit) => u.clamp(-limit, limit),
+            None => u,
+        }
+    }
+
+    /// `state` advanced by `h` along the rates in `rates` (explicit Euler), u clamped to the limit.
+    #[inline(always)]
+    pub(crate) fn advance(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
+        let next = State {
+            u: self.clamp(state.u + h * rates.u_dot),
+            integral_s: state.integral_s + h * rates.s,
+            chi_hat: state.chi_hat + h * rates.chi_hat_dot,
+        };
+        if all_finite([next.u, next.integral_s, next.chi_hat]) {
+            Ok(next)
+        } else {
+            Err(Error::Overflow("controller state"))
+        }
     }
 }

@@ -3,8 +3,7 @@
 use crate::control_law::{ControlLaw, States};
 use crate::error::{Error, positive};
 use crate::law::{Measurement, Output, evaluate, initial_errors};
-use crate::real::all_finite;
-use crate::{Adaptation, Config, Model, Real, ReferenceValues, TerminalFunction};
+use crate::{Config, Model, Real, ReferenceValues, TerminalFunction};
 
 /// The controller's integrated states.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -40,15 +39,7 @@ impl<R: Real> Controller<R> {
     /// A controller with validated parameters, in its initial state.
     pub fn new(config: Config<R>) -> Result<Self, Error> {
         config.validate()?;
-        Ok(Self { config, state: Self::initial_state(&config), start: None })
-    }
-
-    fn initial_state(config: &Config<R>) -> State<R> {
-        let chi_hat = match config.adaptation {
-            Adaptation::Fixed { chi } => chi,
-            Adaptation::Adaptive { chi_hat0, .. } => chi_hat0,
-        };
-        State { u: config.u0, integral_s: R::zero(), chi_hat }
+        Ok(Self { config, state: config.initial_state(), start: None })
     }
 
     /// The parameters.
@@ -68,7 +59,7 @@ impl<R: Real> Controller<R> {
 
     /// Back to the initial state; the next step fixes a new terminal function.
     pub fn reset(&mut self) {
-        self.state = Self::initial_state(&self.config);
+        self.state = self.config.initial_state();
         self.start = None;
     }
 
@@ -92,7 +83,7 @@ impl<R: Real> Controller<R> {
             None => self.start_at(m, reference, model)?,
         };
         let mut out = self.evaluate(&start, &self.state, m, reference, model)?;
-        let next = self.integrate(&self.state, &out, dt)?;
+        let next = self.config.advance(&self.state, &out, dt)?;
         self.state = next;
         self.start = Some(start);
         out.u = next.u;
@@ -124,28 +115,6 @@ impl<R: Real> Controller<R> {
             return Err(Error::TimeBeforeStart);
         }
         evaluate(&self.config, &start.terminal, tau, state, m, reference, model)
-    }
-
-    /// `state` advanced by `h` along the rates of `rates`, u clamped to the output limit.
-    fn integrate(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
-        let next = State {
-            u: self.clamp(state.u + h * rates.u_dot),
-            integral_s: state.integral_s + h * rates.s,
-            chi_hat: state.chi_hat + h * rates.chi_hat_dot,
-        };
-        if all_finite([next.u, next.integral_s, next.chi_hat]) {
-            Ok(next)
-        } else {
-            Err(Error::Overflow("controller state"))
-        }
-    }
-
-    /// u clamped to [-u_max, u_max] when an output limit is set.
-    fn clamp(&self, u: R) -> R {
-        match self.config.output_limit {
-            Some(limit) => u.clamp(-limit, limit),
-            None => u,
-        }
     }
 }
 
@@ -207,7 +176,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
     }
 
     fn project(&self, states: States<R>) -> States<R> {
-        [self.clamp(states[0]), states[1], states[2]]
+        [self.config.clamp(states[0]), states[1], states[2]]
     }
 
     fn set_states(&mut self, states: States<R>) {

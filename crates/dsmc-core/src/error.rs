@@ -17,6 +17,8 @@ pub enum Error {
     InitialOutputOutsideLimit,
     /// |b(x, t)| is below `min_input_gain`: the law (13) divides by kd g2 b.
     SingularInputGain,
+    /// B(x, t) is ill-conditioned: its LU pivots differ by more than 1 / sqrt(eps).
+    IllConditionedInputGain,
     /// Time went back before the controller's first step (the terminal function starts there).
     TimeBeforeStart,
     /// A continuous-time evaluation before [`crate::control_law::ControlLaw::begin`] fixed the start.
@@ -36,6 +38,10 @@ impl fmt::Display for Error {
             Error::SingularInputGain => write!(
                 f,
                 "input gain b(x, t) is singular: |b| < min_input_gain, and the law divides by kd g2 b"
+            ),
+            Error::IllConditionedInputGain => write!(
+                f,
+                "input matrix B(x, t) is ill-conditioned: its LU pivots differ by more than 1 / sqrt(eps)"
             ),
             Error::TimeBeforeStart => write!(f, "t lies before the controller's first step"),
             Error::NotStarted => {

@@ -9,7 +9,7 @@
 
 mod rk4;
 
-pub use rk4::{rk4, rk4_from_k1};
+pub use rk4::{OdeState, rk4, rk4_from_k1};
 
 use crate::control_law::ControlLaw;
 use crate::error::{Error, positive};

@@ -1,42 +1,58 @@
-//! The classical fourth-order Runge-Kutta step over fixed-size state arrays.
+//! The classical fourth-order Runge-Kutta step over fixed-size states.
+
+use nalgebra::SMatrix;
 
 use crate::Real;
 use crate::real::lit;
 
-/// `x + h * k`, elementwise.
-#[inline(always)]
-fn axpy<R: Real, const N: usize>(x: &[R; N], h: R, k: &[R; N]) -> [R; N] {
-    core::array::from_fn(|i| x[i] + h * k[i])
+/// A state the integrator combines elementwise: `[R; N]` arrays and nalgebra's static matrices.
+pub trait OdeState<R>: Copy {
+    /// The elementwise combination `f(self[i], other[i])`.
+    fn zip_with(&self, other: &Self, f: impl Fn(R, R) -> R) -> Self;
+}
+
+impl<R: Real, const N: usize> OdeState<R> for [R; N] {
+    #[inline(always)]
+    fn zip_with(&self, other: &Self, f: impl Fn(R, R) -> R) -> Self {
+        core::array::from_fn(|i| f(self[i], other[i]))
+    }
+}
+
+impl<R: Real, const M: usize, const N: usize> OdeState<R> for SMatrix<R, M, N> {
+    #[inline(always)]
+    fn zip_with(&self, other: &Self, f: impl Fn(R, R) -> R) -> Self {
+        self.zip_map(other, f)
+    }
 }
 
 /// One RK4 step of x' = rhs(t, x) from (t, x) over h, given k1 = rhs(t, x) already evaluated
 /// (the continuous simulation records the outputs of that first stage).
-/// Cost: three more `rhs` evaluations and about 10 N flops.
+/// Cost: three more `rhs` evaluations and about 10 flops per state element.
 #[inline]
-pub fn rk4_from_k1<R: Real, const N: usize, E>(
+pub fn rk4_from_k1<R: Real, X: OdeState<R>, E>(
     t: R,
-    x: &[R; N],
+    x: &X,
     h: R,
-    k1: &[R; N],
-    mut rhs: impl FnMut(R, &[R; N]) -> Result<[R; N], E>,
-) -> Result<[R; N], E> {
+    k1: &X,
+    mut rhs: impl FnMut(R, &X) -> Result<X, E>,
+) -> Result<X, E> {
     let half = h * lit::<R>(0.5);
-    let k2 = rhs(t + half, &axpy(x, half, k1))?;
-    let k3 = rhs(t + half, &axpy(x, half, &k2))?;
-    let k4 = rhs(t + h, &axpy(x, h, &k3))?;
-    let sixth = h / lit::<R>(6.0);
-    let two = lit::<R>(2.0);
-    Ok(core::array::from_fn(|i| x[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i])))
+    let k2 = rhs(t + half, &x.zip_with(k1, |x, k| x + half * k))?;
+    let k3 = rhs(t + half, &x.zip_with(&k2, |x, k| x + half * k))?;
+    let k4 = rhs(t + h, &x.zip_with(&k3, |x, k| x + h * k))?;
+    let (sixth, two) = (h / lit::<R>(6.0), lit::<R>(2.0));
+    let slope = k1.zip_with(&k2.zip_with(&k3, |a, b| a + b), |a, b| a + two * b).zip_with(&k4, |a, b| a + b);
+    Ok(x.zip_with(&slope, |x, s| x + sixth * s))
 }
 
 /// One RK4 step of x' = rhs(t, x) from (t, x) over h. Cost: four `rhs` evaluations.
 #[inline]
-pub fn rk4<R: Real, const N: usize, E>(
+pub fn rk4<R: Real, X: OdeState<R>, E>(
     t: R,
-    x: &[R; N],
+    x: &X,
     h: R,
-    mut rhs: impl FnMut(R, &[R; N]) -> Result<[R; N], E>,
-) -> Result<[R; N], E> {
+    mut rhs: impl FnMut(R, &X) -> Result<X, E>,
+) -> Result<X, E> {
     let k1 = rhs(t, x)?;
     rk4_from_k1(t, x, h, &k1, rhs)
 }

@@ -1,0 +1,70 @@
+//! LU factorisation with partial pivoting of a small static matrix, for the solve with B.
+//!
+//! Written out rather than nalgebra's `lu()`, whose const-generic bounds (`DimMin`, `ToTypenum`)
+//! would leak into every generic signature; for N = 1 it reduces to one division, exactly the scalar law's.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Real;
+
+/// P A = L U, L unit lower triangular and U upper triangular, stored together.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lu<R: nalgebra::Scalar, const N: usize> {
+    factors: SMatrix<R, N, N>,
+    /// Row i of P A is row `rows[i]` of A.
+    rows: [usize; N],
+}
+
+impl<R: Real, const N: usize> Lu<R, N> {
+    /// Factorises `a`; `None` when a whole pivot column is zero. Cost: about 2 N^3 / 3 flops.
+    pub(crate) fn new(a: &SMatrix<R, N, N>) -> Option<Self> {
+        let mut f = *a;
+        let mut rows: [usize; N] = core::array::from_fn(|i| i);
+        for k in 0..N {
+            let pivot_row =
+                (k..N).fold(k, |best, i| if f[(i, k)].abs() > f[(best, k)].abs() { i } else { best });
+            if f[(pivot_row, k)] == R::zero() {
+                return None;
+            }
+            f.swap_rows(k, pivot_row);
+            rows.swap(k, pivot_row);
+            for i in k + 1..N {
+                let factor = f[(i, k)] / f[(k, k)];
+                f[(i, k)] = factor;
+                for j in k + 1..N {
+                    let update = factor * f[(k, j)];
+                    f[(i, j)] -= update;
+                }
+            }
+        }
+        Some(Self { factors: f, rows })
+    }
+
+    /// The smallest and largest |U_ii|.
+    pub(crate) fn pivot_range(&self) -> (R, R) {
+        (0..N).fold((R::max_value().unwrap_or(R::one()), R::zero()), |(lo, hi), i| {
+            let p = self.factors[(i, i)].abs();
+            (lo.min(p), hi.max(p))
+        })
+    }
+
+    /// x with A x = b. Cost: about 2 N^2 flops, N divisions.
+    pub(crate) fn solve(&self, b: &SVector<R, N>) -> SVector<R, N> {
+        let f = &self.factors;
+        let mut x = SVector::<R, N>::from_fn(|i, _| b[self.rows[i]]);
+        for i in 0..N {
+            for j in 0..i {
+                let update = f[(i, j)] * x[j];
+                x[i] -= update;
+            }
+        }
+        for i in (0..N).rev() {
+            for j in i + 1..N {
+                let update = f[(i, j)] * x[j];
+                x[i] -= update;
+            }
+            x[i] /= f[(i, i)];
+        }
+        x
+    }
+}

@@ -1,0 +1,184 @@
+//! Closed-loop simulation of the N-channel controller, in the same two modes as [`crate::simulate`].
+
+use nalgebra::{SMatrix, SVector};
+
+use super::{MultiController, MultiMeasurement, MultiReference};
+use crate::error::Error;
+use crate::plant::{MultiModel, MultiPlant};
+use crate::real::lit;
+use crate::sim::{AccelerationSource, Mode, SimConfig, SimError, rk4, rk4_from_k1};
+use crate::{Output, Real, ReferenceValues, State};
+
+/// One recorded instant of an N-channel run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MultiSample<R: nalgebra::Scalar, const N: usize> {
+    /// Time, s.
+    pub t: R,
+    /// Positions x1.
+    pub x1: SVector<R, N>,
+    /// Velocities x2.
+    pub x2: SVector<R, N>,
+    /// Each channel's reference at t.
+    pub reference: [ReferenceValues<R>; N],
+    /// Each channel's outputs at t (in sampled mode, `u` is the value held over [t, t + dt]).
+    pub outputs: [Output<R>; N],
+}
+
+/// Runs the N-channel closed loop from (x1, x2) = `x0` (columns), as [`crate::simulate`] does for one
+/// channel, and returns the final plant state. Cost per step: continuous, four law and plant
+/// evaluations; sampled, one law and 4 `plant_substeps` plant evaluations. No allocation.
+pub fn simulate<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize>(
+    controller: &mut MultiController<R, N>,
+    plant: &P,
+    reference: &F,
+    x0: SMatrix<R, N, 2>,
+    config: &SimConfig<R>,
+    record: impl FnMut(&MultiSample<R, N>),
+) -> Result<SMatrix<R, N, 2>, SimError<R>> {
+    let fail = |error| SimError { step: 0, t: config.t0, error };
+    crate::error::positive(config.dt, "dt").map_err(fail)?;
+    match config.mode {
+        Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
+        Mode::Sampled { plant_substeps: 0 } => Err(fail(Error::NotPositive("plant_substeps"))),
+        Mode::Sampled { plant_substeps } => {
+            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+        }
+    }
+}
+
+/// The controller's view of the plant at (t, x) with input u: measurement, nominal model, true x2'.
+fn observe<R: Real, P: MultiPlant<R, N>, const N: usize>(
+    plant: &P,
+    source: AccelerationSource,
+    t: R,
+    x: &SMatrix<R, N, 2>,
+    u: &SVector<R, N>,
+) -> (MultiMeasurement<R, N>, MultiModel<R, N>, SVector<R, N>) {
+    let (x1, x2) = (x.column(0).into_owned(), x.column(1).into_owned());
+    let true_acceleration = plant.acceleration(t, &x1, &x2, u);
+    let acceleration = match source {
+        AccelerationSource::Measured => Some(true_acceleration),
+        AccelerationSource::Nominal => None,
+    };
+    (MultiMeasurement { t, x1, x2, acceleration }, plant.model(t, &x1, &x2), true_acceleration)
+}
+
+fn controls<R: Real, const N: usize>(states: &[State<R>; N]) -> SVector<R, N> {
+    SVector::from_fn(|i, _| states[i].u)
+}
+
+fn sampled<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize>(
+    controller: &mut MultiController<R, N>,
+    plant: &P,
+    reference: &F,
+    x0: SMatrix<R, N, 2>,
+    config: &SimConfig<R>,
+    plant_substeps: u32,
+    mut record: impl FnMut(&MultiSample<R, N>),
+) -> Result<SMatrix<R, N, 2>, SimError<R>> {
+    let h = config.dt / lit::<R>(f64::from(plant_substeps));
+    let mut x = x0;
+    for k in 0..=config.steps {
+        let t = config.t0 + lit::<R>(k as f64) * config.dt;
+        let fail = |error| SimError { step: k, t, error };
+        let r = reference.at(t);
+        let (m, model, _) = observe(plant, config.acceleration, t, &x, &controls(&controller.states()));
+        let outputs = controller.step(&m, &r, &model, config.dt).map_err(fail)?;
+        record(&MultiSample { t, x1: m.x1, x2: m.x2, reference: r, outputs });
+        if k == config.steps {
+            break;
+        }
+        let u = SVector::<R, N>::from_fn(|i, _| outputs[i].u);
+        for j in 0..plant_substeps {
+            let tj = t + lit::<R>(f64::from(j)) * h;
+            x = rk4(tj, &x, h, |t, x: &SMatrix<R, N, 2>| {
+                let (x1, x2) = (x.column(0).into_owned(), x.column(1).into_owned());
+                Ok::<_, Error>(SMatrix::<R, N, 2>::from_columns(&[x2, plant.acceleration(t, &x1, &x2, &u)]))
+            })
+            .map_err(fail)?;
+        }
+    }
+    Ok(x)
+}
+
+/// Joint state of the continuous loop: columns x1, x2, u, int(s), chi^.
+type Joint<R, const N: usize> = SMatrix<R, N, 5>;
+
+/// The joint state's rates, with the law's outputs and the references they came from.
+type JointRates<R, const N: usize> = Result<(Joint<R, N>, [Output<R>; N], [ReferenceValues<R>; N]), Error>;
+
+fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize>(
+    controller: &mut MultiController<R, N>,
+    plant: &P,
+    reference: &F,
+    x0: SMatrix<R, N, 2>,
+    config: &SimConfig<R>,
+    mut record: impl FnMut(&MultiSample<R, N>),
+) -> Result<SMatrix<R, N, 2>, SimError<R>> {
+    let source = config.acceleration;
+    let start = match controller.start() {
+        Some(start) => start,
+        None => {
+            let t = config.t0;
+            let (m, model, _) = observe(plant, source, t, &x0, &controls(&controller.states()));
+            controller.start_at(&m, &reference.at(t), &model).map_err(|error| SimError {
+                step: 0,
+                t,
+                error,
+            })?
+        }
+    };
+    let ctrl = &*controller;
+    let split = |z: &Joint<R, N>| -> (SMatrix<R, N, 2>, [State<R>; N]) {
+        let x = SMatrix::<R, N, 2>::from_columns(&[z.column(0).into_owned(), z.column(1).into_owned()]);
+        (x, core::array::from_fn(|i| State { u: z[(i, 2)], integral_s: z[(i, 3)], chi_hat: z[(i, 4)] }))
+    };
+    let rhs = |t: R, z: &Joint<R, N>| -> JointRates<R, N> {
+        let (x, states) = split(z);
+        let r = reference.at(t);
+        let (m, model, true_acceleration) = observe(plant, source, t, &x, &controls(&states));
+        let outputs = ctrl.evaluate(&start, &states, &m, &r, &model)?;
+        let rate = |f: fn(&Output<R>) -> R| SVector::<R, N>::from_fn(|i, _| f(&outputs[i]));
+        let d = Joint::<R, N>::from_columns(&[
+            m.x2,
+            true_acceleration,
+            rate(|o| o.u_dot),
+            rate(|o| o.s),
+            rate(|o| o.chi_hat_dot),
+        ]);
+        Ok((d, outputs, r))
+    };
+    let states0 = controller.states();
+    let mut z = Joint::<R, N>::from_fn(|i, j| match j {
+        0 => x0[(i, 0)],
+        1 => x0[(i, 1)],
+        2 => states0[i].u,
+        3 => states0[i].integral_s,
+        _ => states0[i].chi_hat,
+    });
+    for k in 0..=config.steps {
+        let t = config.t0 + lit::<R>(k as f64) * config.dt;
+        let fail = |error| SimError { step: k, t, error };
+        let (k1, outputs, r) = rhs(t, &z).map_err(fail)?;
+        record(&MultiSample {
+            t,
+            x1: z.column(0).into_owned(),
+            x2: z.column(1).into_owned(),
+            reference: r,
+            outputs,
+        });
+        if k == config.steps {
+            break;
+        }
+        z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d)).map_err(fail)?;
+        for i in 0..N {
+            z[(i, 2)] = ctrl.config().channels[i].clamp(z[(i, 2)]);
+        }
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(fail(Error::Overflow("closed-loop state")));
+        }
+    }
+    let (x, states) = split(&z);
+    controller.commit(states, start);
+    Ok(x)
+}

@@ -1,0 +1,151 @@
+//! The N-channel controller: N = 1 is the scalar controller exactly, decoupled channels are independent
+//! scalar runs, and the solve with B is right.
+
+mod common;
+
+use common::{SAMPLED, paper_run};
+use dsmc_core::multi::simulate as simulate_multi;
+use dsmc_core::{
+    AccelerationSource::*, Config, Error, InvertedPendulum, Mode, MultiConfig, MultiController,
+    MultiMeasurement, MultiModel, MultiPlant, Plant, Reference, SimConfig, Sine,
+};
+use nalgebra::{Matrix2, SMatrix, SVector};
+
+/// N pendulums side by side: B diagonal, no coupling.
+struct Pendulums<const N: usize>([InvertedPendulum<f64>; N]);
+
+impl<const N: usize> MultiPlant<f64, N> for Pendulums<N> {
+    fn model(&self, t: f64, x1: &SVector<f64, N>, x2: &SVector<f64, N>) -> MultiModel<f64, N> {
+        let m: [_; N] = core::array::from_fn(|i| self.0[i].model(t, x1[i], x2[i]));
+        let diag = |f: fn(&dsmc_core::Model<f64>) -> f64| {
+            SMatrix::<f64, N, N>::from_fn(|i, j| if i == j { f(&m[i]) } else { 0.0 })
+        };
+        let slice = |f: fn(&dsmc_core::Model<f64>) -> f64| -> [SMatrix<f64, N, N>; N] {
+            core::array::from_fn(|k| SMatrix::from_fn(|i, j| if i == j && i == k { f(&m[i]) } else { 0.0 }))
+        };
+        MultiModel {
+            f: SVector::from_fn(|i, _| m[i].f),
+            b: diag(|m| m.b),
+            df_dx1: diag(|m| m.df_dx1),
+            df_dx2: diag(|m| m.df_dx2),
+            df_dt: SVector::from_fn(|i, _| m[i].df_dt),
+            db_dx1: slice(|m| m.db_dx1),
+            db_dx2: slice(|m| m.db_dx2),
+            db_dt: diag(|m| m.db_dt),
+        }
+    }
+
+    fn acceleration(
+        &self,
+        t: f64,
+        x1: &SVector<f64, N>,
+        x2: &SVector<f64, N>,
+        u: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        SVector::from_fn(|i, _| self.0[i].acceleration(t, x1[i], x2[i], u[i]))
+    }
+}
+
+fn multi_run<const N: usize>(
+    configs: [Config<f64>; N],
+    x0: SMatrix<f64, N, 2>,
+    mode: Mode,
+    source: dsmc_core::AccelerationSource,
+) -> Vec<dsmc_core::MultiSample<f64, N>> {
+    let mut c = MultiController::new(MultiConfig { channels: configs }).unwrap();
+    let sim = SimConfig::over(10.0, 1e-3, mode, source).unwrap();
+    let mut out = Vec::new();
+    let plant = Pendulums([InvertedPendulum::paper(); N]);
+    simulate_multi(&mut c, &plant, &[Sine::paper(); N], x0, &sim, |s| out.push(*s)).unwrap();
+    out
+}
+
+#[test]
+fn one_channel_is_the_scalar_controller_exactly() {
+    for mode in [Mode::Continuous, SAMPLED] {
+        for source in [Measured, Nominal] {
+            let scalar = paper_run(Config::paper(1.0), 10.0, 1e-3, mode, source);
+            let multi = multi_run([Config::paper(1.0)], SMatrix::<f64, 1, 2>::new(0.5, -1.0), mode, source);
+            assert_eq!(scalar.len(), multi.len());
+            for (a, b) in scalar.iter().zip(&multi) {
+                assert_eq!((a.t, a.x1, a.x2), (b.t, b.x1[0], b.x2[0]), "{mode:?} {source:?}");
+                assert_eq!(a.output, b.outputs[0], "{mode:?} {source:?} at t = {}", a.t);
+            }
+        }
+    }
+}
+
+#[test]
+fn decoupled_channels_are_independent_scalar_runs() {
+    let mut other = Config::paper(2.0);
+    other.gains.kd = 2.0;
+    other.gains.g2 = 1.2;
+    let multi = multi_run(
+        [Config::paper(1.0), other],
+        SMatrix::<f64, 2, 2>::new(0.5, -1.0, 0.2, 0.3),
+        SAMPLED,
+        Measured,
+    );
+    let first = paper_run(Config::paper(1.0), 10.0, 1e-3, SAMPLED, Measured);
+    let mut c = dsmc_core::Controller::new(other).unwrap();
+    let mut second = Vec::new();
+    let sim = SimConfig::over(10.0, 1e-3, SAMPLED, Measured).unwrap();
+    dsmc_core::simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.2, 0.3], &sim, |s| {
+        second.push(*s)
+    })
+    .unwrap();
+    for ((m, a), b) in multi.iter().zip(&first).zip(&second) {
+        assert_eq!((m.x1[0], m.outputs[0]), (a.x1, a.output));
+        assert_eq!((m.x1[1], m.outputs[1]), (b.x1, b.output));
+    }
+}
+
+/// The second step of two pendulums (measured acceleration), with B replaced by `b`.
+fn step_with(b: SMatrix<f64, 2, 2>) -> (MultiController<f64, 2>, Result<[dsmc_core::Output<f64>; 2], Error>) {
+    let mut c = MultiController::new(MultiConfig::shared(Config::paper(1.0))).unwrap();
+    let plant = Pendulums([InvertedPendulum::paper(); 2]);
+    let (x1, x2) = (SVector::from([0.5, 0.1]), SVector::from([-1.0, 0.0]));
+    let mut model = plant.model(0.0, &x1, &x2);
+    let m = MultiMeasurement { t: 0.0, x1, x2, acceleration: Some(SVector::from([0.3, -0.2])) };
+    let r = [Sine::paper().at(0.0); 2];
+    c.step(&m, &r, &model, 1e-3).unwrap();
+    let before = c;
+    model.b = b;
+    let m = MultiMeasurement { t: 1e-3, ..m };
+    let result = c.step(&m, &r, &model, 1e-3);
+    if result.is_err() {
+        assert_eq!(c, before, "a failed step changes nothing");
+    }
+    (c, result)
+}
+
+#[test]
+fn singular_and_ill_conditioned_input_matrices_are_errors() {
+    assert_eq!(step_with(Matrix2::new(1.0, 2.0, 2.0, 4.0)).1.unwrap_err(), Error::SingularInputGain);
+    assert_eq!(step_with(SMatrix::zeros()).1.unwrap_err(), Error::SingularInputGain);
+    assert_eq!(step_with(Matrix2::new(1e3, 0.0, 0.0, 1e-5)).1.unwrap_err(), Error::IllConditionedInputGain);
+    assert_eq!(step_with(Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-12)).1.unwrap_err(), Error::SingularInputGain);
+    assert!(step_with(Matrix2::new(1.4, 0.3, -0.2, 1.1)).1.is_ok());
+}
+
+#[test]
+fn coupled_solve_satisfies_b_u_dot_equals_minus_w() {
+    // With the acceleration measured, sigma and so the reaching and switching braces w do not depend on
+    // B; with B = I the law gives u' = -w, so a coupled B must give B u' = -w: check it, and against
+    // nalgebra's own LU, with and without row pivoting (|b21| > |b11| in the second).
+    for b in [Matrix2::new(1.4, 0.3, -0.2, 1.1), Matrix2::new(0.1, 0.9, 1.3, -0.4)] {
+        let (coupled, identity) = (step_with(b).1.unwrap(), step_with(Matrix2::identity()).1.unwrap());
+        let part = |o: &[dsmc_core::Output<f64>; 2]| {
+            SVector::<f64, 2>::from_fn(|i, _| o[i].u_dot_reaching + o[i].u_dot_switching)
+        };
+        let (u_dot, minus_w) = (part(&coupled), part(&identity));
+        assert!(minus_w.norm() > 1e-3, "the braces are not trivially zero");
+        assert!(
+            (b * u_dot - minus_w).norm() < 1e-12 * minus_w.norm(),
+            "B u' + w = {}",
+            (b * u_dot - minus_w).norm()
+        );
+        let expected = b.lu().solve(&minus_w).unwrap();
+        assert!((u_dot - expected).norm() < 1e-12 * expected.norm());
+    }
+}
