@@ -19,3 +19,8 @@ cargo test --workspace
 
 step "dsmc-core as no_std for Cortex-M4F"
 cargo build -p dsmc-core --no-default-features --features libm --target thumbv7em-none-eabihf
+
+step "Python: build the package into a virtualenv (maturin from PyPI, crates from crates.io), pytest"
+python3 -m venv .venv
+.venv/bin/python -m pip install --quiet --disable-pip-version-check ".[test,plot]"
+.venv/bin/python -m pytest tests/

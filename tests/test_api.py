@@ -1,0 +1,178 @@
+"""The Python surface: names, defaults, fields, behaviour of each class and of simulate."""
+
+from __future__ import annotations
+
+import doctest
+import math
+import threading
+import time
+import tomllib
+
+import numpy as np
+import pytest
+
+import dsmc
+from conftest import REPO, X0
+
+
+def test_all_names_exist_and_version_matches_cargo():
+    assert sorted(dsmc.__all__) == sorted(set(dsmc.__all__))
+    for name in dsmc.__all__:
+        assert hasattr(dsmc, name), name
+    workspace = tomllib.loads((REPO / "Cargo.toml").read_text())
+    assert dsmc.__version__ == workspace["workspace"]["package"]["version"]
+
+
+def test_every_public_item_has_a_docstring():
+    for name in dsmc.__all__:
+        item = getattr(dsmc, name)
+        if name == "__version__":
+            continue
+        assert item.__doc__, name
+        for attribute, member in vars(item).items() if isinstance(item, type) else []:
+            if not attribute.startswith("_"):
+                assert member.__doc__, f"{name}.{attribute}"
+
+
+def test_package_docstring_example_runs():
+    failures, tried = doctest.testmod(dsmc, verbose=False)
+    assert tried > 0 and failures == 0
+
+
+def test_gains():
+    paper = dsmc.Gains.paper()
+    expected = dict(kp=4.0, ki=2.0, kd=1.0, g1=5.0, g2=0.6, gamma=3.0, kappa=15.0, eta=0.6)
+    assert paper.as_dict() == expected
+    assert {k: getattr(paper, k) for k in expected} == expected
+    assert dsmc.Gains() == paper
+    custom = dsmc.Gains(kd=2.0, g2=1.2)
+    assert (custom.kd, custom.g2, custom.kp) == (2.0, 1.2, 4.0) and custom != paper
+    assert eval(repr(custom), {"Gains": dsmc.Gains}) == custom
+    with pytest.raises(TypeError):
+        dsmc.Gains(4.0)  # keyword-only
+    with pytest.raises(AttributeError):
+        paper.kp = 1.0  # frozen
+
+
+def test_controller_defaults_are_the_paper_with_the_open_choices():
+    c = dsmc.Controller()
+    assert c.gains == dsmc.Gains.paper()
+    assert (c.terminal_time, c.switching, c.phi, c.adaptive, c.psi, c.chi_hat0, c.chi) == (
+        1.0, "saturation", 0.05, True, 4.5, 0.0, None,
+    )
+    assert (c.u0, c.output_limit, c.t0) == (0.0, None, None)
+    assert c.min_input_gain == pytest.approx(math.sqrt(np.finfo(float).eps))
+    assert (c.u, c.integral_s, c.chi_hat) == (0.0, 0.0, 0.0)
+
+
+def test_fixed_chi_and_sign_switching():
+    c = dsmc.Controller(switching="sign", chi=0.7, u0=0.3, output_limit=10.0)
+    assert (c.switching, c.phi, c.adaptive, c.psi, c.chi_hat0, c.chi) == ("sign", None, False, None, None, 0.7)
+    assert (c.u, c.chi_hat, c.output_limit) == (0.3, 0.7, 10.0)
+    c.step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    out = c.step(0.01, (0.49, -0.99), dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    # Fixed chi: no adaptation; sign switching: the chi term is -(kd g2 b)^-1 chi sgn(sigma).
+    assert out.chi_hat == 0.7 and out.chi_hat_dot == 0.0 and c.chi_hat == 0.7
+    b = dsmc.InvertedPendulum().model(0.01, (0.49, -0.99)).b
+    assert out.u_dot_switching == pytest.approx(-0.7 * np.sign(out.sigma) / (1.0 * 0.6 * b), rel=1e-15)
+
+
+def test_saturation_switching_inside_the_boundary_layer():
+    c = dsmc.Controller(phi=0.5, chi=2.0)
+    c.step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    out = c.step(0.01, (0.49, -0.99), dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    assert 0.0 < abs(out.sigma) < 0.5
+    b = dsmc.InvertedPendulum().model(0.01, (0.49, -0.99)).b
+    assert out.u_dot_switching == pytest.approx(-2.0 * (out.sigma / 0.5) / (0.6 * b), rel=1e-15)
+
+
+def test_output_limit_holds_u_and_stops_adaptation():
+    c = dsmc.Controller(output_limit=0.5)
+    sim = dsmc.simulate(c, dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=3.0, dt=1e-3, mode="sampled")
+    assert np.max(np.abs(sim.u)) <= 0.5 and sim.saturated.any()
+    assert np.all(sim.u_dot[sim.saturated] == 0.0) and np.all(sim.chi_hat_dot[sim.saturated] == 0.0)
+
+
+def test_reset_and_copy():
+    c = dsmc.Controller()
+    first = c.step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    twin = c.copy()
+    c.step(0.001, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    assert twin.state != c.state and twin.t0 == c.t0 == 0.0
+    c.reset()
+    assert c.state == dsmc.Controller().state and c.t0 is None
+    assert c.step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3).as_dict() == first.as_dict()
+    assert "t0=0.0" in repr(c) and "ControllerState(u=" in repr(c.state)
+
+
+def test_step_output_fields():
+    out = dsmc.Controller().step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
+    fields = out.as_dict()
+    assert set(fields) == {
+        "u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration",
+        "l", "l_dot", "l_ddot", "l_dddot", "s", "s_dot", "sigma", "chi_hat", "chi_hat_dot", "saturated",
+    }
+    assert all(getattr(out, k) == v for k, v in fields.items())
+    assert out.e == 0.5 and out.e_dot == -1.5  # x(0) = [0.5, -1] against 0.5 sin(0), 0.5 cos(0)
+
+
+def test_model_disturbance_sine_and_pendulum():
+    m = dsmc.Model(f=1.0, b=2.0, db_dt=3.0)
+    assert (m.f, m.b, m.df_dx1, m.db_dt, m.nominal_acceleration(0.5)) == (1.0, 2.0, 0.0, 3.0, 2.0)
+    assert eval(repr(m), {"Model": dsmc.Model}) == m
+    d = dsmc.Disturbance.paper()
+    assert (d.state_amp, d.time_amp, d.time_freq, d.input_amp, d.input_freq) == (0.3, 0.2, math.pi, 0.1, 1.5)
+    assert d(1.0, 0.5, 2.0) == pytest.approx(0.3 * math.cos(0.5) + 0.2 * math.cos(math.pi) + 0.1 * math.sin(1.5) * 2.0)
+    assert dsmc.Disturbance.none()(3.0, 1.0, 5.0) == 0.0
+    assert dsmc.Disturbance() == d
+    sine = dsmc.Sine.paper()
+    assert (sine.amplitude, sine.omega, sine.phase, sine.offset) == (0.5, 1.0, 0.0, 0.0)
+    assert sine.at(1.0) == pytest.approx((0.5 * math.sin(1), 0.5 * math.cos(1), -0.5 * math.sin(1), -0.5 * math.cos(1)))
+    assert dsmc.Sine(2.0, omega=3.0, offset=1.0).at(0.0) == (1.0, 6.0, -0.0, -54.0)
+    p = dsmc.InvertedPendulum(pole_mass=0.2, disturbance=dsmc.Disturbance.none())
+    assert (p.cart_mass, p.pole_mass, p.half_length, p.gravity, p.disturbance) == (1.0, 0.2, 0.5, 9.8, dsmc.Disturbance.none())
+    assert dsmc.InvertedPendulum() == dsmc.InvertedPendulum.paper()
+    assert "InvertedPendulum(cart_mass=1.0" in repr(p)
+    step = dsmc.InvertedPendulum().step(np.array(X0), 0.0, 0.0, 1e-3)
+    assert step.shape == (2,) and step.dtype == np.float64
+
+
+def test_simulation_arrays(paper_sim):
+    n = 10001
+    assert len(paper_sim) == n and repr(paper_sim) == f"Simulation({n} samples)"
+    for name in ("t", "u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot",
+                 "acceleration", "s", "s_dot", "sigma", "chi_hat", "chi_hat_dot"):
+        array = getattr(paper_sim, name)
+        assert array.shape == (n,) and array.dtype == np.float64, name
+    assert paper_sim.x.shape == (n, 2) and paper_sim.reference.shape == (n, 4) and paper_sim.terminal.shape == (n, 4)
+    assert paper_sim.saturated.dtype == np.bool_ and not paper_sim.saturated.any()
+    # Handed over, not copied: every access returns the same array object.
+    assert paper_sim.x is paper_sim.x and paper_sim.u is paper_sim.u
+    np.testing.assert_array_equal(paper_sim.t, np.arange(n) * 1e-3)
+    np.testing.assert_array_equal(paper_sim.e, paper_sim.x[:, 0] - paper_sim.reference[:, 0])
+    assert np.all(np.diff(paper_sim.chi_hat) >= 0.0)
+
+
+def test_simulate_releases_the_gil():
+    """While a long simulation of the built-in pendulum runs in a thread, the main thread keeps
+    running Python: its longest pause stays far below the simulation's duration (holding the GIL,
+    the Rust loop would pause it for the whole run)."""
+    result = {}
+
+    def work():
+        start = time.perf_counter()
+        result["sim"] = dsmc.simulate(
+            dsmc.Controller(), dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=40.0, dt=1e-4
+        )
+        result["duration"] = time.perf_counter() - start
+
+    thread = threading.Thread(target=work)
+    thread.start()
+    longest_pause, last = 0.0, time.perf_counter()
+    while thread.is_alive():
+        now = time.perf_counter()
+        longest_pause, last = max(longest_pause, now - last), now
+    thread.join()
+    assert len(result["sim"]) == 400001
+    assert result["duration"] > 0.05  # long enough to tell the two cases apart
+    assert longest_pause < 0.5 * result["duration"]

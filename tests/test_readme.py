@@ -1,0 +1,27 @@
+"""The README's Python example runs exactly as shown."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+
+from conftest import REPO
+
+
+def test_readme_python_example_runs():
+    readme = (REPO / "README.md").read_text()
+    section = readme.split("## Python\n", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    assert len(blocks) == 1
+    result = subprocess.run([sys.executable, "-c", blocks[0]], capture_output=True, text=True, check=True, timeout=120)
+    lines = result.stdout.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("max |e| for t >= 2 s: ") and lines[1].startswith("t = 5 s: e = ")
+    # The numbers it prints are the tracking errors: small against the 0.5 rad amplitude.
+    errors = [abs(float(re.search(r"e\|? (?:for t >= 2 s:|=) ([-+0-9.e]+)", line).group(1))) for line in lines]
+    assert all(e < 2e-2 for e in errors)
+
+
+def test_readme_main_job_command_is_the_cli():
+    readme = (REPO / "README.md").read_text()
+    assert 'pip install ".[plot]" && .venv/bin/python -m dsmc paper --out figures' in readme
