@@ -5,6 +5,7 @@
 compile_error!("dsmc-core needs a math backend: enable the `std` feature (host) or `libm` (no_std targets)");
 
 pub mod adaptation;
+pub mod baselines;
 mod channel;
 pub mod config;
 pub mod control_law;

@@ -1,0 +1,125 @@
+//! Conventional sliding mode control: s = c e + e', u = u_eq - b^-1 k sw(s).
+
+use super::{check, clamp, equivalent, errors, gain, output};
+use crate::control_law::{ControlLaw, States};
+use crate::real::lit;
+use crate::{Error, Measurement, Model, Output, Real, ReferenceValues, Switching};
+
+/// Gains of conventional SMC.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmcGains<R> {
+    /// Slope c > 0 of s = c e + e'.
+    pub c: R,
+    /// Switching gain k > 0: s' = -k sw(s) + d, so k > |d| keeps s at 0.
+    pub k: R,
+    /// sgn(s), or sat(s / phi) for the boundary-layer variant.
+    pub switching: Switching<R>,
+}
+
+impl<R: Real> SmcGains<R> {
+    /// For the paper's pendulum: c = g1 / g2 = 5 / 0.6 (the paper's error dynamics on s = 0) and
+    /// k = 2 > max |d| ~ 0.3 + 0.2 + 0.1 max|u| for |u| up to 10 N.
+    pub fn paper_like(switching: Switching<R>) -> Self {
+        Self { c: lit(5.0 / 0.6), k: lit(2.0), switching }
+    }
+
+    /// Checks c > 0, k > 0 and phi > 0.
+    pub fn validate(&self) -> Result<(), Error> {
+        gain(self.c, "c")?;
+        gain(self.k, "k")?;
+        if let Switching::Saturation { phi } = self.switching {
+            gain(phi, "phi")?;
+        }
+        Ok(())
+    }
+}
+
+/// Conventional (first-order) sliding mode control: u = b^-1 (x1d'' - f - c e' - k sw(s)).
+/// The control itself switches: with sgn it chatters at the sampling rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Smc<R> {
+    gains: SmcGains<R>,
+    output_limit: Option<R>,
+    min_input_gain: R,
+    held: R,
+}
+
+impl<R: Real> Smc<R> {
+    /// A controller with validated gains; `output_limit` bounds |u| (> 0 when given).
+    pub fn new(gains: SmcGains<R>, output_limit: Option<R>) -> Result<Self, Error> {
+        gains.validate()?;
+        if let Some(l) = output_limit {
+            gain(l, "output_limit")?;
+        }
+        let min_input_gain = crate::Config::<R>::default_min_input_gain();
+        Ok(Self { gains, output_limit, min_input_gain, held: R::zero() })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &SmcGains<R> {
+        &self.gains
+    }
+
+    /// The law at one instant. Cost: about 15 flops, one division.
+    fn law(&self, m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<Output<R>, Error> {
+        check(m, r, model, self.min_input_gain)?;
+        let err = errors(m, r);
+        let s = self.gains.c * err.e + err.e1;
+        let raw =
+            equivalent(self.gains.c, &err, r, model) - self.gains.k * self.gains.switching.apply(s) / model.b;
+        let u = clamp(raw, self.output_limit);
+        if !u.is_finite() {
+            return Err(Error::Overflow("u"));
+        }
+        Ok(output(u, &err, s, self.gains.k, u != raw, m))
+    }
+}
+
+impl<R: Real> ControlLaw<R> for Smc<R> {
+    fn held(&self) -> R {
+        self.held
+    }
+
+    fn step(
+        &mut self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+    ) -> Result<Output<R>, Error> {
+        crate::error::positive(dt, "dt")?;
+        let out = self.law(m, r, model)?;
+        self.held = out.u;
+        Ok(out)
+    }
+
+    fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {
+        Ok(())
+    }
+
+    fn states(&self) -> States<R> {
+        [R::zero(); 3]
+    }
+
+    fn control(
+        &self,
+        _: &States<R>,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<R, Error> {
+        self.law(m, r, model).map(|o| o.u)
+    }
+
+    fn rates(
+        &self,
+        _: &States<R>,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, States<R>), Error> {
+        Ok((self.law(m, r, model)?, [R::zero(); 3]))
+    }
+
+    fn set_states(&mut self, _: States<R>) {}
+}
