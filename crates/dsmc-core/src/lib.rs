@@ -28,6 +28,7 @@ pub use controller::{Controller, State};
 pub use error::Error;
 pub use law::{Measurement, Output};
 pub use multi::{MultiConfig, MultiController, MultiMeasurement, MultiReference, MultiSample};
+pub use plant::TwoLinkArm;
 pub use plant::{InvertedPendulum, Model, MultiModel, MultiPlant, Plant};
 pub use real::Real;
 pub use reference::{Reference, ReferenceValues, Sine};

@@ -3,9 +3,11 @@
 
 mod multi;
 mod pendulum;
+mod two_link_arm;
 
 pub use multi::{MultiModel, MultiPlant};
 pub use pendulum::{Disturbance, InvertedPendulum};
+pub use two_link_arm::{ArmDisturbance, Link, TwoLinkArm};
 
 /// The nominal model at one (x, t): f, b and their first partial derivatives.
 ///
