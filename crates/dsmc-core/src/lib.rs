@@ -13,6 +13,7 @@ pub mod controller;
 pub mod error;
 pub mod law;
 pub mod manifold;
+pub mod metrics;
 pub mod multi;
 pub mod plant;
 pub mod real;

@@ -1,0 +1,202 @@
+//! Performance and chattering metrics of a finished run, accumulated sample by sample (no allocation):
+//! IAE, ISE, ITAE, RMS and max |e| after a settling time, settling time, control energy, max |u|,
+//! total variation of u and the energy of u above a cutoff frequency.
+
+use crate::Real;
+use crate::error::{Error, finite, non_negative, positive};
+use crate::real::lit;
+
+/// What the metrics measure from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricsOptions<R> {
+    /// RMS and max |e| count samples with t >= `after` (s); e.g. T + 1 for the paper's study.
+    pub after: R,
+    /// Settling: |e| stays <= `band` from the settling time on (rad, or the output's unit).
+    pub band: R,
+    /// Cutoff of the second-order Butterworth high-pass that isolates chattering in u, Hz.
+    pub cutoff_hz: R,
+}
+
+impl<R: Real> MetricsOptions<R> {
+    /// After `after` s, a band of 0.01 and a 5 Hz cutoff: ten times above the paper's fastest
+    /// signal (the disturbance's cos(pi t), 0.5 Hz), far below the 500 Hz of sign switching at 1 kHz.
+    pub fn new(after: R) -> Self {
+        Self { after, band: lit(0.01), cutoff_hz: lit(5.0) }
+    }
+}
+
+/// The metrics of one run; integrals by the trapezoidal rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics<R> {
+    /// Integral of |e| dt.
+    pub iae: R,
+    /// Integral of e^2 dt.
+    pub ise: R,
+    /// Integral of t |e| dt.
+    pub itae: R,
+    /// RMS of e over t >= `after` (sample mean).
+    pub rms_after: R,
+    /// max |e| over t >= `after`.
+    pub max_after: R,
+    /// First time from which |e| <= band until the end; `None` if the run ends outside the band.
+    pub settling_time: Option<R>,
+    /// Integral of u^2 dt.
+    pub control_energy: R,
+    /// max |u|.
+    pub max_abs_u: R,
+    /// Sum of |u_k+1 - u_k|: chattering shows as a large total variation.
+    pub total_variation_u: R,
+    /// Integral of u_hp^2 dt, u_hp the high-passed u: the energy of u above the cutoff.
+    pub high_frequency_energy_u: R,
+}
+
+/// Accumulates [`Metrics`] one sample at a time: call [`Accumulator::push`] for each (t, e, u) in
+/// increasing t with a constant step, then [`Accumulator::finish`]. Cost: about 40 flops per sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Accumulator<R> {
+    options: MetricsOptions<R>,
+    previous: Option<(R, R, R)>,
+    iae: R,
+    ise: R,
+    itae: R,
+    sum_sq_after: R,
+    count_after: u32,
+    max_after: R,
+    settled_since: Option<R>,
+    control_energy: R,
+    max_abs_u: R,
+    total_variation_u: R,
+    filter: Option<HighPass<R>>,
+    high_frequency_energy_u: R,
+    previous_hp: R,
+}
+
+/// y[n] = b0 (x[n] - 2 x[n-1] + x[n-2]) - a1 y[n-1] - a2 y[n-2], bilinear with prewarping.
+#[derive(Clone, Copy, Debug)]
+struct HighPass<R> {
+    b0: R,
+    a1: R,
+    a2: R,
+    x: [R; 2],
+    y: [R; 2],
+}
+
+impl<R: Real> HighPass<R> {
+    /// A filter at rest for the constant input `x0`.
+    fn new(cutoff_hz: R, dt: R, x0: R) -> Self {
+        let k = (R::pi() * cutoff_hz * dt).tan();
+        let sqrt2 = lit::<R>(2.0).sqrt();
+        let norm = R::one() / (R::one() + sqrt2 * k + k * k);
+        let two = lit::<R>(2.0);
+        Self {
+            b0: norm,
+            a1: two * (k * k - R::one()) * norm,
+            a2: (R::one() - sqrt2 * k + k * k) * norm,
+            x: [x0, x0],
+            y: [R::zero(), R::zero()],
+        }
+    }
+
+    fn push(&mut self, x: R) -> R {
+        let two = lit::<R>(2.0);
+        let y = self.b0 * (x - two * self.x[0] + self.x[1]) - self.a1 * self.y[0] - self.a2 * self.y[1];
+        self.x = [x, self.x[0]];
+        self.y = [y, self.y[0]];
+        y
+    }
+}
+
+impl<R: Real> Accumulator<R> {
+    /// An empty accumulator; checks band >= 0 and a positive cutoff.
+    pub fn new(options: MetricsOptions<R>) -> Result<Self, Error> {
+        finite(options.after, "after")?;
+        non_negative(options.band, "band")?;
+        positive(options.cutoff_hz, "cutoff_hz")?;
+        let zero = R::zero();
+        Ok(Self {
+            options,
+            previous: None,
+            iae: zero,
+            ise: zero,
+            itae: zero,
+            sum_sq_after: zero,
+            count_after: 0,
+            max_after: zero,
+            settled_since: None,
+            control_energy: zero,
+            max_abs_u: zero,
+            total_variation_u: zero,
+            filter: None,
+            high_frequency_energy_u: zero,
+            previous_hp: zero,
+        })
+    }
+
+    /// Adds the sample (t, e, u); t must increase with a constant step. Non-finite values or a
+    /// non-increasing t are errors and leave the accumulator unchanged.
+    pub fn push(&mut self, t: R, e: R, u: R) -> Result<(), Error> {
+        finite(t, "t")?;
+        finite(e, "e")?;
+        finite(u, "u")?;
+        let half = lit::<R>(0.5);
+        if let Some((t0, e0, u0)) = self.previous {
+            let dt = t - t0;
+            positive(dt, "time step")?;
+            let filter = self.filter.get_or_insert_with(|| HighPass::new(self.options.cutoff_hz, dt, u0));
+            let hp = filter.push(u);
+            self.iae += half * dt * (e0.abs() + e.abs());
+            self.ise += half * dt * (e0 * e0 + e * e);
+            self.itae += half * dt * (t0 * e0.abs() + t * e.abs());
+            self.control_energy += half * dt * (u0 * u0 + u * u);
+            self.total_variation_u += (u - u0).abs();
+            self.high_frequency_energy_u += half * dt * (self.previous_hp * self.previous_hp + hp * hp);
+            self.previous_hp = hp;
+        }
+        if t >= self.options.after {
+            self.sum_sq_after += e * e;
+            self.count_after += 1;
+            self.max_after = self.max_after.max(e.abs());
+        }
+        if e.abs() > self.options.band {
+            self.settled_since = None;
+        } else if self.settled_since.is_none() {
+            self.settled_since = Some(t);
+        }
+        self.max_abs_u = self.max_abs_u.max(u.abs());
+        self.previous = Some((t, e, u));
+        Ok(())
+    }
+
+    /// The metrics of the samples pushed so far.
+    pub fn finish(&self) -> Metrics<R> {
+        let rms_after = if self.count_after == 0 {
+            R::zero()
+        } else {
+            (self.sum_sq_after / lit::<R>(f64::from(self.count_after))).sqrt()
+        };
+        Metrics {
+            iae: self.iae,
+            ise: self.ise,
+            itae: self.itae,
+            rms_after,
+            max_after: self.max_after,
+            settling_time: self.settled_since,
+            control_energy: self.control_energy,
+            max_abs_u: self.max_abs_u,
+            total_variation_u: self.total_variation_u,
+            high_frequency_energy_u: self.high_frequency_energy_u,
+        }
+    }
+}
+
+/// The metrics of a run given as slices of equal length (t increasing with a constant step).
+pub fn metrics<R: Real>(t: &[R], e: &[R], u: &[R], options: MetricsOptions<R>) -> Result<Metrics<R>, Error> {
+    if t.len() != e.len() || t.len() != u.len() {
+        return Err(Error::LengthMismatch);
+    }
+    let mut acc = Accumulator::new(options)?;
+    for ((&t, &e), &u) in t.iter().zip(e).zip(u) {
+        acc.push(t, e, u)?;
+    }
+    Ok(acc.finish())
+}
