@@ -86,3 +86,12 @@ def test_invalid_settings_fail_with_the_core_message(tmp_path):
     assert not (tmp_path / "summary.json").exists()
     result = cli("paper", "--out", str(tmp_path), "--mode", "discrete", check=False)
     assert result.returncode == 2 and "invalid choice" in result.stderr
+    result = cli("paper", "--out", str(tmp_path), "--plant-substeps", "4", check=False)
+    assert result.returncode == 1 and "plant_substeps applies only to mode sampled" in result.stderr
+
+
+def test_a_horizon_shorter_than_the_error_window_gives_null_errors(tmp_path):
+    cli("paper", "--out", str(tmp_path), "--horizon", "1.5", "--dpi", "40")
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["max_abs_error_after_T"] is None and summary["rms_error_after_T"] is None
+    assert summary["samples"] == 1501 and summary["max_abs_u"] > 0.0

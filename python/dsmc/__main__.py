@@ -8,7 +8,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from dsmc._dsmc import DsmcError
 from dsmc.paper import PaperSettings, run, summarize
 
 __all__ = ["main"]
@@ -29,6 +28,7 @@ records the values used."""
 
 
 def _parser() -> argparse.ArgumentParser:
+    """The argument parser: one command, ``paper``, with the settings the paper leaves open."""
     parser = argparse.ArgumentParser(
         prog="python -m dsmc",
         description="Adaptive chattering-free PID sliding mode control (Mobayen 2015).",
@@ -91,6 +91,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _paper(args: argparse.Namespace) -> None:
+    """Runs the paper's study with the parsed settings and writes the figures and summary.json."""
     import matplotlib  # noqa: F401  (fail before simulating when the plot extra is missing)
 
     from dsmc.plotting import paper_figures
@@ -112,9 +113,11 @@ def _paper(args: argparse.Namespace) -> None:
     summary_path.write_text(json.dumps(summary, indent=2) + "\n")
     for path in [*figures, summary_path]:
         print(path)
+    error = summary["max_abs_error_after_T"]
+    error_text = "n/a (horizon < T + 1 s)" if error is None else f"{error:.3g} rad"
     print(
-        f"max |e| for t >= T + 1 s: {summary['max_abs_error_after_T']:.3g} rad, "
-        f"max |u|: {summary['max_abs_u']:.3g} N, final chi^: {summary['final_chi_hat']:.3g}"
+        f"max |e| for t >= T + 1 s: {error_text}, max |u|: {summary['max_abs_u']:.3g} N, "
+        f"final chi^: {summary['final_chi_hat']:.3g}"
     )
 
 
@@ -124,7 +127,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "paper":
             _paper(args)
-    except DsmcError as error:
+    except ValueError as error:  # DsmcError from the core, or settings that do not go together
         print(f"python -m dsmc {args.command}: {error}", file=sys.stderr)
         return 1
     except ModuleNotFoundError as error:

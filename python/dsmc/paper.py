@@ -9,7 +9,6 @@ defaults used by ``python -m dsmc paper``.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -48,6 +47,15 @@ class PaperSettings:
     #: chi^(0), the initial switching gain.
     chi_hat0: float = 0.0
 
+    def __post_init__(self) -> None:
+        """Rejects settings that do not go together (the core checks the values themselves)."""
+        if self.mode not in ("continuous", "sampled"):
+            raise ValueError(f"mode must be continuous or sampled, not {self.mode!r}")
+        if self.acceleration not in ("measured", "nominal"):
+            raise ValueError(f"acceleration must be measured or nominal, not {self.acceleration!r}")
+        if self.mode == "continuous" and self.plant_substeps != 1:
+            raise ValueError("plant_substeps applies only to mode sampled")
+
     def as_dict(self) -> dict[str, Any]:
         """The settings as a JSON-ready dict."""
         return dataclasses.asdict(self)
@@ -82,19 +90,21 @@ def summarize(sim: Simulation, settings: PaperSettings) -> dict[str, Any]:
     """The numbers a reader checks against the paper's figures, and the settings behind them.
 
     Errors "after T" are taken over t >= T + 1 s (the surface reaches the origin at T; the
-    extra second lets the reaching transient settle), in rad for the angle.
+    extra second lets the reaching transient settle), in rad for the angle; they are None when
+    the horizon ends before T + 1 s.
     """
     window_start = settings.terminal_time + 1.0
     after = sim.t >= window_start - 1e-9 * settings.dt
     e_after = sim.e[after]
     e_dot_after = sim.e_dot[after]
-    nan = math.nan
 
-    def peak(values: np.ndarray) -> float:
-        return float(np.max(np.abs(values))) if values.size else nan
+    def peak(values: np.ndarray) -> float | None:
+        """max |values|, None (JSON null) when empty: a horizon shorter than T + 1 s."""
+        return float(np.max(np.abs(values))) if values.size else None
 
-    def rms(values: np.ndarray) -> float:
-        return float(np.sqrt(np.mean(values**2))) if values.size else nan
+    def rms(values: np.ndarray) -> float | None:
+        """The root mean square, None when empty."""
+        return float(np.sqrt(np.mean(values**2))) if values.size else None
 
     return {
         "max_abs_error_after_T": peak(e_after),
