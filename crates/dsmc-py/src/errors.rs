@@ -23,6 +23,11 @@ pub fn simulation_error(error: dsmc_core::SimError<f64>) -> PyErr {
     DsmcError::new_err(error.to_string())
 }
 
+/// A broken invariant of the binding itself (a bug to report, not a user error).
+pub fn internal_error(error: impl std::fmt::Display) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!("dsmc internal error: {error}"))
+}
+
 /// `argument` has the wrong number of entries.
 pub fn shape_error(argument: &str, expected: &str, got: usize) -> PyErr {
     PyValueError::new_err(format!("{argument} must have {expected}, got {got} entries"))

@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use crate::controller::PyController;
-use crate::errors::{choice_error, conflict_error, core_error, finite, simulation_error};
+use crate::errors::{choice_error, conflict_error, core_error, finite, internal_error, simulation_error};
 use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 
@@ -142,8 +142,7 @@ impl Columns {
         let n = self.t.len();
         let one = |v: Vec<f64>| v.into_pyarray(py).unbind();
         let matrix = |v: Vec<f64>, columns: usize| -> PyResult<Py<PyArray2<f64>>> {
-            let array = Array2::from_shape_vec((n, columns), v)
-                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+            let array = Array2::from_shape_vec((n, columns), v).map_err(internal_error)?;
             Ok(array.into_pyarray(py).unbind())
         };
         Ok(Simulation {
