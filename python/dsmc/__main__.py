@@ -27,6 +27,10 @@ the options below set them, their defaults are this program's choices, and summa
 records the values used."""
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """Keeps the description's paragraphs and shows each option's default."""
+
+
 def _parser() -> argparse.ArgumentParser:
     """The argument parser: one command, ``paper``, with the settings the paper leaves open."""
     parser = argparse.ArgumentParser(
@@ -38,9 +42,16 @@ def _parser() -> argparse.ArgumentParser:
         "paper",
         help="reproduce the paper's Section 4: Figs. 2-7 and summary.json",
         description=PAPER_HELP,
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=_HelpFormatter,
     )
-    paper.add_argument("--out", type=Path, required=True, help="output directory (created if missing)")
+    paper.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        default=argparse.SUPPRESS,
+        help="output directory (created if missing)",
+    )
     paper.add_argument(
         "--terminal-time",
         "-T",
