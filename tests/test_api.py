@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import doctest
 import math
+import subprocess
+import sys
 import threading
 import time
 import tomllib
@@ -176,3 +178,9 @@ def test_simulate_releases_the_gil():
     assert len(result["sim"]) == 400001
     assert result["duration"] > 0.05  # long enough to tell the two cases apart
     assert longest_pause < 0.5 * result["duration"]
+
+
+def test_import_does_not_load_matplotlib():
+    """matplotlib is the plot extra: importing dsmc, even dsmc.plotting, must not need it."""
+    code = "import sys, dsmc, dsmc.plotting, dsmc.paper; assert 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
