@@ -7,7 +7,7 @@ import math
 import sys
 
 import numpy as np
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dsmc
@@ -154,8 +154,9 @@ def test_pendulum_step_is_consistent_with_its_acceleration(x1, x2, t, u, dt):
     pendulum = dsmc.InvertedPendulum()
     x = pendulum.step([x1, x2], u, t, dt)
     a = pendulum.acceleration(t, [x1, x2], u)
-    assume(abs(math.cos(x1)) > 0.05)
-    # |x1'''| = |d/dt x2'| is bounded by ~2000 on these ranges (|f|, |b u|, their partials);
-    # the O(dt^3) remainder is below that / 6.
-    assert abs(x[0] - (x1 + dt * x2 + dt * dt / 2 * a)) <= 2000 / 6 * dt**3 + 1e-12
+    # RK4 matches the Taylor series to dt^4, so the gap to its second-order part is
+    # dt^3/6 x1''' + O(dt^4). With u held, x1''' = fx1 x2 + fx2 x2' + bx1 x2 u + d'; on these
+    # ranges |fx1| < 16, |fx2| < 0.5, |x2'| < 34, |bx1| < 1.4, |d'| < 6 (sampled on a grid), so
+    # |x1'''| < 300; the bound allows 2000, room for the O(dt^4) rest at dt <= 0.05.
+    assert abs(x[0] - (x1 + dt * x2 + dt * dt / 2 * a)) <= 2000 / 6 * dt**3
     assert np.all(np.isfinite(x))
