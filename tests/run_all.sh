@@ -20,6 +20,13 @@ cargo test --workspace
 step "dsmc-core as no_std for Cortex-M4F"
 cargo build -p dsmc-core --no-default-features --features libm --target thumbv7em-none-eabihf
 
+step "Cortex-M4F firmware under QEMU: the paper's loop in f32 on the chip, checked against f64"
+(cd examples/cortex-m && cargo fmt -- --check && cargo clippy --release --locked -- -D warnings)
+bash examples/cortex-m/run.sh
+
+step "benches: each criterion bench once, so they cannot rot (speed is measured, never asserted)"
+cargo test -p dsmc-benches --benches
+
 step "Python: build the package into a virtualenv (maturin from PyPI, crates from crates.io), pytest"
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --disable-pip-version-check ".[test,plot]"
