@@ -1,4 +1,8 @@
-//! The switching gain: a known constant chi (Theorem 1) or the adaptive estimate chi^ (eq. 22).
+//! The switching gain: a known constant chi (Theorem 1) or the adaptive estimate chi^ (eq. 22),
+//! with optional remedies for the drift of chi^ under noise and sampling.
+
+use crate::Real;
+use crate::error::{Error, non_negative, positive};
 
 /// How the gain of the switching term is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -8,11 +12,64 @@ pub enum Adaptation<R> {
         /// chi >= 0.
         chi: R,
     },
-    /// chi^' = psi |sigma|, eq. (22) (Theorem 2); chi^ never decreases.
+    /// chi^' = psi |sigma|, eq. (22) (Theorem 2), with the drift remedies in `guard`.
     Adaptive {
         /// Adaptation rate psi > 0.
         psi: R,
         /// Initial estimate chi^(0) >= 0.
         chi_hat0: R,
+        /// Remedies for drift; [`DriftGuard::none`] is the paper's law, under which chi^ never decreases.
+        guard: DriftGuard<R>,
     },
+}
+
+/// Remedies from the adaptive-control literature for the paper's chi^, which only grows: under
+/// measurement noise or sampling sigma never stays at 0, so chi^ climbs without end.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriftGuard<R> {
+    /// Dead zone delta >= 0: no adaptation while |sigma| <= delta.
+    pub dead_zone: R,
+    /// Leakage rho >= 0 (sigma-modification): chi^' = psi |sigma| - rho (chi^ - chi^(0)).
+    pub leakage: R,
+    /// Upper bound chi^ <= max (projection), `None` for none; requires max >= chi^(0).
+    pub max: Option<R>,
+}
+
+impl<R: Real> DriftGuard<R> {
+    /// No remedy: the paper's law (22).
+    pub fn none() -> Self {
+        Self { dead_zone: R::zero(), leakage: R::zero(), max: None }
+    }
+
+    /// Checks delta >= 0, rho >= 0 and max >= chi^(0) (max > 0).
+    pub fn validate(&self, chi_hat0: R) -> Result<(), Error> {
+        non_negative(self.dead_zone, "dead_zone")?;
+        non_negative(self.leakage, "leakage")?;
+        if let Some(max) = self.max
+            && positive(max, "chi_hat_max")? < chi_hat0
+        {
+            return Err(Error::Negative("chi_hat_max - chi_hat0"));
+        }
+        Ok(())
+    }
+
+    /// chi^' at sigma and chi^: psi |sigma| outside the dead zone, minus the leakage, and held at 0
+    /// where it would grow past the bound. Cost: a few flops.
+    #[inline(always)]
+    pub fn rate(&self, psi: R, sigma: R, chi_hat: R, chi_hat0: R) -> R {
+        let magnitude = sigma.abs();
+        let growth = if magnitude > self.dead_zone { psi * magnitude } else { R::zero() };
+        let rate = growth - self.leakage * (chi_hat - chi_hat0);
+        match self.max {
+            Some(max) if chi_hat >= max && rate > R::zero() => R::zero(),
+            _ => rate,
+        }
+    }
+
+    /// chi^ projected back into [0, max] after an integration step.
+    #[inline(always)]
+    pub fn project(&self, chi_hat: R) -> R {
+        let clipped = chi_hat.max(R::zero());
+        self.max.map_or(clipped, |max| clipped.min(max))
+    }
 }

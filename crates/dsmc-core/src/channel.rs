@@ -81,7 +81,9 @@ pub(crate) fn channel_output<R: Real>(
         .output_limit
         .is_some_and(|limit| (u >= limit && law > R::zero()) || (u <= -limit && law < R::zero()));
     let chi_hat_dot = match config.adaptation {
-        Adaptation::Adaptive { psi, .. } if !saturated => psi * t.sigma.abs(),
+        Adaptation::Adaptive { psi, chi_hat0, guard } if !saturated => {
+            guard.rate(psi, t.sigma, c.chi_hat, chi_hat0)
+        }
         _ => R::zero(),
     };
     Output {

@@ -1,5 +1,6 @@
 //! Parameters of the controller, validated once at construction.
 
+use crate::adaptation::DriftGuard;
 use crate::error::{Error, finite, non_negative, positive};
 use crate::real::all_finite;
 use crate::real::lit;
@@ -83,7 +84,11 @@ impl<R: Real> Config<R> {
         Self {
             gains: Gains::paper(),
             switching: Switching::Saturation { phi: lit(0.05) },
-            adaptation: Adaptation::Adaptive { psi: lit(4.5), chi_hat0: R::zero() },
+            adaptation: Adaptation::Adaptive {
+                psi: lit(4.5),
+                chi_hat0: R::zero(),
+                guard: DriftGuard::none(),
+            },
             terminal_time,
             u0: R::zero(),
             output_limit: None,
@@ -107,9 +112,10 @@ impl<R: Real> Config<R> {
             Adaptation::Fixed { chi } => {
                 non_negative(chi, "chi")?;
             }
-            Adaptation::Adaptive { psi, chi_hat0 } => {
+            Adaptation::Adaptive { psi, chi_hat0, guard } => {
                 positive(psi, "psi")?;
                 non_negative(chi_hat0, "chi_hat0")?;
+                guard.validate(chi_hat0)?;
             }
         }
         positive(self.terminal_time, "terminal_time")?;
@@ -141,13 +147,22 @@ impl<R: Real> Config<R> {
         }
     }
 
+    /// chi^ projected by the drift guard (adaptive gains only).
+    #[inline(always)]
+    pub(crate) fn project_chi_hat(&self, chi_hat: R) -> R {
+        match self.adaptation {
+            Adaptation::Adaptive { guard, .. } => guard.project(chi_hat),
+            Adaptation::Fixed { .. } => chi_hat,
+        }
+    }
+
     /// `state` advanced by `h` along the rates in `rates` (explicit Euler), u clamped to the limit.
     #[inline(always)]
     pub(crate) fn advance(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
         let next = State {
             u: self.clamp(state.u + h * rates.u_dot),
             integral_s: state.integral_s + h * rates.s,
-            chi_hat: state.chi_hat + h * rates.chi_hat_dot,
+            chi_hat: self.project_chi_hat(state.chi_hat + h * rates.chi_hat_dot),
         };
         if all_finite([next.u, next.integral_s, next.chi_hat]) {
             Ok(next)

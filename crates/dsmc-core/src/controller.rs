@@ -176,7 +176,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
     }
 
     fn project(&self, states: States<R>) -> States<R> {
-        [self.config.clamp(states[0]), states[1], states[2]]
+        [self.config.clamp(states[0]), states[1], self.config.project_chi_hat(states[2])]
     }
 
     fn set_states(&mut self, states: States<R>) {

@@ -23,6 +23,8 @@ pub enum Error {
     TimeBeforeStart,
     /// A continuous-time evaluation before [`crate::control_law::ControlLaw::begin`] fixed the start.
     NotStarted,
+    /// Measurement noise was asked of a continuous-time simulation; it needs sampled mode.
+    NeedsSampledMode,
     /// Slices that must have one entry per sample differ in length.
     LengthMismatch,
     /// The step computed a non-finite value from finite inputs (overflow); nothing was changed.
@@ -46,6 +48,7 @@ impl fmt::Display for Error {
                 "input matrix B(x, t) is ill-conditioned: its LU pivots differ by more than 1 / sqrt(eps)"
             ),
             Error::TimeBeforeStart => write!(f, "t lies before the controller's first step"),
+            Error::NeedsSampledMode => write!(f, "measurement noise needs the sampled mode"),
             Error::LengthMismatch => write!(f, "t, e and u must have the same length"),
             Error::NotStarted => {
                 write!(f, "the controller has not been started (call begin first)")

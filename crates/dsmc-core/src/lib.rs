@@ -15,6 +15,7 @@ pub mod law;
 pub mod manifold;
 pub mod metrics;
 pub mod multi;
+pub mod noise;
 pub mod plant;
 pub mod real;
 pub mod reference;
@@ -22,7 +23,7 @@ pub mod sim;
 pub mod switching;
 pub mod terminal;
 
-pub use adaptation::Adaptation;
+pub use adaptation::{Adaptation, DriftGuard};
 pub use config::{Config, Gains};
 pub use control_law::ControlLaw;
 pub use controller::{Controller, State};

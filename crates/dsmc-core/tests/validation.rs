@@ -1,8 +1,8 @@
 //! Every validation error, and that a failed step leaves the controller exactly as it was.
 
 use dsmc_core::{
-    AccelerationSource, Adaptation, Config, Controller, Error, InvertedPendulum, Measurement, Mode, Plant,
-    Reference, SimConfig, Sine, Switching, simulate,
+    AccelerationSource, Adaptation, Config, Controller, DriftGuard, Error, InvertedPendulum, Measurement,
+    Mode, Plant, Reference, SimConfig, Sine, Switching, simulate,
 };
 
 fn rejects(change: impl Fn(&mut Config<f64>), expected: Error) {
@@ -26,12 +26,30 @@ fn construction_rejects_each_invalid_parameter() {
     rejects(|c| c.gains.eta = f64::NAN, Error::NonFinite("eta"));
     rejects(|c| c.switching = Switching::Saturation { phi: 0.0 }, Error::NotPositive("phi"));
     rejects(|c| c.switching = Switching::Saturation { phi: -0.05 }, Error::NotPositive("phi"));
-    rejects(|c| c.adaptation = Adaptation::Adaptive { psi: 0.0, chi_hat0: 0.0 }, Error::NotPositive("psi"));
     rejects(
-        |c| c.adaptation = Adaptation::Adaptive { psi: 4.5, chi_hat0: -1.0 },
+        |c| c.adaptation = Adaptation::Adaptive { psi: 0.0, chi_hat0: 0.0, guard: DriftGuard::none() },
+        Error::NotPositive("psi"),
+    );
+    rejects(
+        |c| c.adaptation = Adaptation::Adaptive { psi: 4.5, chi_hat0: -1.0, guard: DriftGuard::none() },
         Error::Negative("chi_hat0"),
     );
     rejects(|c| c.adaptation = Adaptation::Fixed { chi: -0.1 }, Error::Negative("chi"));
+    let guarded = |guard| Adaptation::Adaptive { psi: 4.5, chi_hat0: 1.0, guard };
+    let none = DriftGuard::none();
+    rejects(|c| c.adaptation = guarded(DriftGuard { dead_zone: -0.1, ..none }), Error::Negative("dead_zone"));
+    rejects(
+        |c| c.adaptation = guarded(DriftGuard { leakage: f64::NAN, ..none }),
+        Error::NonFinite("leakage"),
+    );
+    rejects(
+        |c| c.adaptation = guarded(DriftGuard { max: Some(0.0), ..none }),
+        Error::NotPositive("chi_hat_max"),
+    );
+    rejects(
+        |c| c.adaptation = guarded(DriftGuard { max: Some(0.5), ..none }),
+        Error::Negative("chi_hat_max - chi_hat0"),
+    );
     rejects(|c| c.terminal_time = 0.0, Error::NotPositive("terminal_time"));
     rejects(|c| c.terminal_time = -1.0, Error::NotPositive("terminal_time"));
     rejects(|c| c.u0 = f64::NAN, Error::NonFinite("u0"));

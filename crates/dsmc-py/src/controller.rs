@@ -62,9 +62,11 @@ impl PyController {
                     "chi (a fixed switching gain) excludes psi and chi_hat0 (adaptation)",
                 ));
             }
-            (None, psi, chi_hat0) => {
-                Adaptation::Adaptive { psi: psi.unwrap_or(PAPER_PSI), chi_hat0: chi_hat0.unwrap_or(0.0) }
-            }
+            (None, psi, chi_hat0) => Adaptation::Adaptive {
+                psi: psi.unwrap_or(PAPER_PSI),
+                chi_hat0: chi_hat0.unwrap_or(0.0),
+                guard: dsmc_core::DriftGuard::none(),
+            },
         };
         let config = Config {
             gains: gains.map_or_else(Gains::paper, |g| (*g).into()),

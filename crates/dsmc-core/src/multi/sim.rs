@@ -172,7 +172,9 @@ fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: us
         }
         z = rk4_from_k1(t, &z, config.dt, &k1, |t, z| rhs(t, z).map(|(d, _, _)| d)).map_err(fail)?;
         for i in 0..N {
-            z[(i, 2)] = ctrl.config().channels[i].clamp(z[(i, 2)]);
+            let channel = &ctrl.config().channels[i];
+            z[(i, 2)] = channel.clamp(z[(i, 2)]);
+            z[(i, 4)] = channel.project_chi_hat(z[(i, 4)]);
         }
         if !z.iter().all(|v| v.is_finite()) {
             return Err(fail(Error::Overflow("closed-loop state")));
