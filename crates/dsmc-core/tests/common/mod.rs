@@ -41,3 +41,27 @@ pub const SAMPLED: Mode = Mode::Sampled { plant_substeps: 1 };
 pub fn f<R: Real>(x: R) -> f64 {
     nalgebra::try_convert(x).expect("finite")
 }
+
+/// The impulse response of sigma -> e for gains `g` (zero initial conditions, as s(0) = int(s)(0) =
+/// sigma(0) = 0 and e(0) = l(0)): kd w'' + kp w' + ki w = sigma, s = w', g2 e' + g1 e = s. Returns
+/// (integral of |h| over [0, inf), integral of |h| over [from, inf)), by a fine RK4 of its own.
+pub fn sigma_to_error_l1(g: &dsmc_core::Gains<f64>, from: f64) -> (f64, f64) {
+    let h = 1e-4;
+    let rhs = |z: [f64; 3]| [z[1], -(g.kp * z[1] + g.ki * z[0]) / g.kd, (z[1] - g.g1 * z[2]) / g.g2];
+    let (mut z, mut total, mut tail) = ([0.0, 1.0 / g.kd, 0.0], 0.0, 0.0);
+    for k in 0..(80.0 / h) as usize {
+        let k1 = rhs(z);
+        let k2 = rhs(core::array::from_fn(|i| z[i] + 0.5 * h * k1[i]));
+        let k3 = rhs(core::array::from_fn(|i| z[i] + 0.5 * h * k2[i]));
+        let k4 = rhs(core::array::from_fn(|i| z[i] + h * k3[i]));
+        let next: [f64; 3] =
+            core::array::from_fn(|i| z[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+        let area = 0.5 * h * (z[2].abs() + next[2].abs());
+        total += area;
+        if k as f64 * h >= from {
+            tail += area;
+        }
+        z = next;
+    }
+    (total, tail)
+}
