@@ -62,6 +62,7 @@ def test_controller_defaults_are_the_paper_with_the_open_choices():
     assert (c.terminal_time, c.switching, c.phi, c.adaptive, c.psi, c.chi_hat0, c.chi) == (
         1.0, "saturation", 0.05, True, 4.5, 0.0, None,
     )
+    assert (c.dead_zone, c.leakage, c.chi_hat_max) == (0.0, 0.0, None)  # the paper's law (22)
     assert (c.u0, c.output_limit, c.t0) == (0.0, None, None)
     assert c.min_input_gain == pytest.approx(math.sqrt(np.finfo(float).eps))
     assert (c.u, c.integral_s, c.chi_hat) == (0.0, 0.0, 0.0)
@@ -70,6 +71,7 @@ def test_controller_defaults_are_the_paper_with_the_open_choices():
 def test_fixed_chi_and_sign_switching():
     c = dsmc.Controller(switching="sign", chi=0.7, u0=0.3, output_limit=10.0)
     assert (c.switching, c.phi, c.adaptive, c.psi, c.chi_hat0, c.chi) == ("sign", None, False, None, None, 0.7)
+    assert (c.dead_zone, c.leakage, c.chi_hat_max) == (None, None, None)
     assert (c.u, c.chi_hat, c.output_limit) == (0.3, 0.7, 10.0)
     c.step(0.0, X0, dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
     out = c.step(0.01, (0.49, -0.99), dsmc.Sine.paper(), dsmc.InvertedPendulum(), 1e-3)
@@ -93,6 +95,22 @@ def test_output_limit_holds_u_and_stops_adaptation():
     sim = dsmc.simulate(c, dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=3.0, dt=1e-3, mode="sampled")
     assert np.max(np.abs(sim.u)) <= 0.5 and sim.saturated.any()
     assert np.all(sim.u_dot[sim.saturated] == 0.0) and np.all(sim.chi_hat_dot[sim.saturated] == 0.0)
+
+
+def test_drift_remedies_of_the_adaptive_gain():
+    """The paper's chi^ only grows; each remedy of the core changes that as documented."""
+
+    def chi_hat(**guard):
+        controller = dsmc.Controller(**guard)
+        sim = dsmc.simulate(controller, dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=10.0, dt=1e-3)
+        return sim.chi_hat
+
+    paper = chi_hat()
+    assert np.all(chi_hat(dead_zone=1.0) == 0.0)  # |sigma| < 0.17 < 1 on the whole run
+    bounded = chi_hat(chi_hat_max=1.0)
+    assert bounded.max() == 1.0 and paper.max() > 1.0
+    leaky = chi_hat(leakage=0.5)
+    assert leaky[-1] < paper[-1] and np.any(np.diff(leaky) < 0.0)  # it can decrease
 
 
 def test_reset_and_copy():

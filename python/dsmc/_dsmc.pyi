@@ -275,7 +275,7 @@ class StepOutput:
         """The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update."""
     @property
     def chi_hat_dot(self) -> float:
-        """chi^' = psi |sigma| (eq. 22)."""
+        """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
     @property
     def saturated(self) -> bool:
         """True while the output limit holds u."""
@@ -295,6 +295,9 @@ class Controller:
         psi: float | None = None,
         chi_hat0: float | None = None,
         chi: float | None = None,
+        dead_zone: float | None = None,
+        leakage: float | None = None,
+        chi_hat_max: float | None = None,
         u0: float = 0.0,
         output_limit: float | None = None,
         min_input_gain: float | None = None,
@@ -353,6 +356,15 @@ class Controller:
     def chi(self) -> float | None:
         """The fixed switching gain chi, or None when adaptive."""
     @property
+    def dead_zone(self) -> float | None:
+        """The dead zone of the adaptation (0: none), or None for a fixed chi."""
+    @property
+    def leakage(self) -> float | None:
+        """The leakage of the adaptation (0: none), or None for a fixed chi."""
+    @property
+    def chi_hat_max(self) -> float | None:
+        """The upper bound on chi^, or None (no bound, or a fixed chi)."""
+    @property
     def u0(self) -> float:
         """u(0), the control before the first step."""
     @property
@@ -410,7 +422,7 @@ class Simulation:
         """The switching gain chi^."""
     @property
     def chi_hat_dot(self) -> _F64:
-        """chi^' = psi |sigma| (eq. 22)."""
+        """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
     @property
     def saturated(self) -> npt.NDArray[np.bool_]:
         """True where the output limit held u."""

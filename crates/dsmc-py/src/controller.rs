@@ -1,6 +1,6 @@
 //! The controller a Python loop calls once per sample, and what one step returns.
 
-use dsmc_core::{Adaptation, Config, Controller, Gains, Measurement, Output, State, Switching};
+use dsmc_core::{Adaptation, Config, Controller, DriftGuard, Gains, Measurement, Output, State, Switching};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -17,12 +17,15 @@ const PAPER_PSI: f64 = 4.5;
 /// The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 ///
 /// Controller(gains=Gains.paper(), *, terminal_time=1.0, switching="saturation", phi=0.05,
-/// psi=4.5, chi_hat0=0.0, chi=None, u0=0.0, output_limit=None, min_input_gain=sqrt(eps)).
+/// psi=4.5, chi_hat0=0.0, chi=None, dead_zone=0.0, leakage=0.0, chi_hat_max=None, u0=0.0,
+/// output_limit=None, min_input_gain=sqrt(eps)).
 ///
 /// The defaults are the paper's Section 4 with the choices it leaves open: T = 1 s, u(0) = 0,
 /// chi^(0) = 0. `switching` is "saturation" (eq. 28, boundary layer phi) or "sign" (eq. 13).
 /// Give `chi` for a fixed switching gain (Theorem 1) instead of the adaptive chi^' = psi |sigma|
-/// (eq. 22; psi, chi_hat0). `output_limit` bounds |u| (with u' held at 0 while it pushes past
+/// (eq. 22; psi, chi_hat0). chi^ only grows under the paper's law; `dead_zone` (no adaptation
+/// while |sigma| <= dead_zone), `leakage` (chi^' -= leakage (chi^ - chi^(0))) and `chi_hat_max`
+/// (chi^ <= chi_hat_max) are the literature's remedies, off by default. `output_limit` bounds |u| (with u' held at 0 while it pushes past
 /// the bound). A step fails where |b(x, t)| < min_input_gain. Raises DsmcError for an invalid
 /// parameter, TypeError for keywords that do not go together.
 #[pyclass(name = "Controller", module = "dsmc")]
@@ -33,7 +36,7 @@ pub struct PyController {
 #[pymethods]
 impl PyController {
     #[new]
-    #[pyo3(signature = (gains=None, *, terminal_time=1.0, switching="saturation", phi=None, psi=None, chi_hat0=None, chi=None, u0=0.0, output_limit=None, min_input_gain=None))]
+    #[pyo3(signature = (gains=None, *, terminal_time=1.0, switching="saturation", phi=None, psi=None, chi_hat0=None, chi=None, dead_zone=None, leakage=None, chi_hat_max=None, u0=0.0, output_limit=None, min_input_gain=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gains: Option<PyRef<'_, PyGains>>,
@@ -43,6 +46,9 @@ impl PyController {
         psi: Option<f64>,
         chi_hat0: Option<f64>,
         chi: Option<f64>,
+        dead_zone: Option<f64>,
+        leakage: Option<f64>,
+        chi_hat_max: Option<f64>,
         u0: f64,
         output_limit: Option<f64>,
         min_input_gain: Option<f64>,
@@ -55,17 +61,23 @@ impl PyController {
             }
             (other, _) => return Err(choice_error("switching", "\"saturation\", \"sign\"", other)),
         };
-        let adaptation = match (chi, psi, chi_hat0) {
-            (Some(chi), None, None) => Adaptation::Fixed { chi },
-            (Some(_), _, _) => {
+        let adaptive_keywords = [psi, chi_hat0, dead_zone, leakage, chi_hat_max];
+        let adaptation = match chi {
+            Some(chi) if adaptive_keywords.iter().all(Option::is_none) => Adaptation::Fixed { chi },
+            Some(_) => {
                 return Err(conflict_error(
-                    "chi (a fixed switching gain) excludes psi and chi_hat0 (adaptation)",
+                    "chi (a fixed switching gain) excludes psi, chi_hat0, dead_zone, leakage and \
+                     chi_hat_max (adaptation)",
                 ));
             }
-            (None, psi, chi_hat0) => Adaptation::Adaptive {
+            None => Adaptation::Adaptive {
                 psi: psi.unwrap_or(PAPER_PSI),
                 chi_hat0: chi_hat0.unwrap_or(0.0),
-                guard: dsmc_core::DriftGuard::none(),
+                guard: DriftGuard {
+                    dead_zone: dead_zone.unwrap_or(0.0),
+                    leakage: leakage.unwrap_or(0.0),
+                    max: chi_hat_max,
+                },
             },
         };
         let config = Config {
@@ -209,6 +221,24 @@ impl PyController {
         }
     }
 
+    /// The dead zone of the adaptation (0: none), or None for a fixed chi.
+    #[getter]
+    fn dead_zone(&self) -> Option<f64> {
+        self.guard().map(|g| g.dead_zone)
+    }
+
+    /// The leakage of the adaptation (0: none), or None for a fixed chi.
+    #[getter]
+    fn leakage(&self) -> Option<f64> {
+        self.guard().map(|g| g.leakage)
+    }
+
+    /// The upper bound on chi^, or None (no bound, or a fixed chi).
+    #[getter]
+    fn chi_hat_max(&self) -> Option<f64> {
+        self.guard().and_then(|g| g.max)
+    }
+
     /// u(0), the control before the first step.
     #[getter]
     fn u0(&self) -> f64 {
@@ -239,6 +269,16 @@ impl PyController {
             s.integral_s,
             s.chi_hat,
         )
+    }
+}
+
+impl PyController {
+    /// The drift remedies of an adaptive controller.
+    fn guard(&self) -> Option<DriftGuard<f64>> {
+        match self.inner.config().adaptation {
+            Adaptation::Adaptive { guard, .. } => Some(guard),
+            Adaptation::Fixed { .. } => None,
+        }
     }
 }
 
@@ -306,7 +346,8 @@ pub struct StepOutput {
     sigma: f64,
     /// The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update.
     chi_hat: f64,
-    /// chi^' = psi |sigma| (eq. 22); 0 for a fixed chi or while the output limit holds u.
+    /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound); 0 for a fixed chi or
+    /// while the output limit holds u.
     chi_hat_dot: f64,
     /// True while the output limit holds u (anti-windup active).
     saturated: bool,

@@ -44,7 +44,7 @@ pub struct Simulation {
     sigma: Py<PyArray1<f64>>,
     /// The switching gain chi^ (or the fixed chi).
     chi_hat: Py<PyArray1<f64>>,
-    /// chi^' = psi |sigma| (eq. 22).
+    /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound).
     chi_hat_dot: Py<PyArray1<f64>>,
     /// True where the output limit held u.
     saturated: Py<PyArray1<bool>>,
