@@ -12,8 +12,9 @@ use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main, meas
 use dsmc_benches::{DT, Recorded, TERMINAL_TIME, real, record, window};
 use dsmc_core::{InvertedPendulum, Plant, Real, Reference, Sine, sim::rk4};
 
-/// Samples per replay window (0.256 s of the loop): a power of two, so the index wraps with a mask.
-const N: usize = 256;
+/// Samples per replay window (64 ms of the loop): a power of two, so the index wraps with a mask,
+/// and few enough to stay in L1 as a firmware's one controller does (256 add ~5 ns of L2 traffic).
+const N: usize = 64;
 
 /// The recorded loop on either side of T = 1 s: from 0.1 s (l active) and from 1.5 s (l = 0).
 fn windows<R: Real>() -> (Vec<Recorded<R>>, Vec<Recorded<R>>) {
