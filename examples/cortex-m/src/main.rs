@@ -44,8 +44,9 @@ include!(concat!(env!("OUT_DIR"), "/reference.rs"));
 /// explains would hide a wrong result on the chip; build.rs refuses a D that is not
 /// rounding-sized (D(x1) < 1e-4 rad, D(u) < 1e-3 N, D(chi^) < 1e-3, dsmc-core's own f32 bounds).
 ///
-/// Measured (QEMU mps2-an386, this build): chip |dx1| 3.6e-7 rad, |du| 8.6e-6 N, |dchi^| 4.3e-6;
-/// D = 3.5e-7, 8.5e-6, 4.4e-6: the chip sits at D, as the argument expects.
+/// Measured when this was written (QEMU mps2-an386): chip |dx1| 3.6e-7 rad, |du| 8.6e-6 N,
+/// |dchi^| 4.3e-6; D = 3.5e-7, 8.5e-6, 4.1e-6: the chip sits at D, as the argument expects (run.sh
+/// prints both). A 1e-4 relative change of kappa on the chip alone fails the check (chi^ by 2e-4).
 const TOLERANCE: [f32; 3] = [
     4.0 * HOST_F32_DEVIATION[0] as f32,
     4.0 * HOST_F32_DEVIATION[1] as f32,
