@@ -38,7 +38,7 @@ pub(crate) struct ChannelTerms<R> {
 
 /// Eq. (4), (11), (16) and the braces of (13) for one channel, as derived in NOTES.md:
 /// kd [g1 (f + B u - x1d'' - l'') + g2 (f' + B' u - x1d''' - l''')], not the printed x2d' and l''.
-/// Cost: about 50 flops, one `powf`, one division.
+/// Cost: about 50 flops, one `powf`, one division (two inside the boundary layer).
 #[inline(always)]
 pub(crate) fn channel_terms<R: Real>(
     config: &Config<R>,

@@ -159,10 +159,11 @@ impl<R: Real> Config<R> {
     /// `state` advanced by `h` along the rates in `rates` (explicit Euler), u clamped to the limit.
     #[inline(always)]
     pub(crate) fn advance(&self, state: &State<R>, rates: &Output<R>, h: R) -> Result<State<R>, Error> {
+        let [u_dot, integral_s_dot, chi_hat_dot] = rates.state_rates();
         let next = State {
-            u: self.clamp(state.u + h * rates.u_dot),
-            integral_s: state.integral_s + h * rates.s,
-            chi_hat: self.project_chi_hat(state.chi_hat + h * rates.chi_hat_dot),
+            u: self.clamp(state.u + h * u_dot),
+            integral_s: state.integral_s + h * integral_s_dot,
+            chi_hat: self.project_chi_hat(state.chi_hat + h * chi_hat_dot),
         };
         if all_finite([next.u, next.integral_s, next.chi_hat]) {
             Ok(next)

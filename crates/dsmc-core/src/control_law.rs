@@ -8,10 +8,17 @@ pub type States<R> = [R; 3];
 
 /// A controller for x2' = f + b u + d that [`crate::simulate`] can run.
 ///
-/// Sampled mode calls [`ControlLaw::held`] and [`ControlLaw::step`] once per sample. Continuous mode
+/// Sampled mode calls [`ControlLaw::held`], [`ControlLaw::sense`] and [`ControlLaw::step`] once per
+/// sample. Continuous mode
 /// calls [`ControlLaw::begin`] once, then integrates [`ControlLaw::states`] by RK4 along
 /// [`ControlLaw::rates`], applying [`ControlLaw::control`] to the plant.
-pub trait ControlLaw<R: Real> {
+pub trait ControlLaw<R: Real>: Clone {
+    /// What the controller's sensors report when the plant is at `m` (sampled mode): `m` itself, or
+    /// `m` with noise for [`crate::noise::Noisy`]. The simulator evaluates the model at the result.
+    fn sense(&mut self, m: &Measurement<R>) -> Measurement<R> {
+        *m
+    }
+
     /// The control currently held by the actuator (sampled mode, before the next step).
     fn held(&self) -> R;
 

@@ -27,7 +27,8 @@ pub struct Start<R> {
 
 /// The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 ///
-/// Size: the [`Config`] plus five scalars and the terminal coefficients (about 20 `R`s).
+/// Size: 33 `R`s and a few tags (132 bytes in f32): the [`Config`], three states, the start time and
+/// the terminal function's seven coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller<R> {
     config: Config<R>,
@@ -97,7 +98,7 @@ impl<R: Real> Controller<R> {
         reference: &ReferenceValues<R>,
         model: &Model<R>,
     ) -> Result<Start<R>, Error> {
-        let [e0, e1, e2] = initial_errors(self.config.u0, m, reference, model)?;
+        let [e0, e1, e2] = initial_errors(self.state.u, m, reference, model)?;
         Ok(Start { t0: m.t, terminal: TerminalFunction::new(e0, e1, e2, self.config.terminal_time) })
     }
 
@@ -160,7 +161,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         _: &ReferenceValues<R>,
         _: &Model<R>,
     ) -> Result<R, Error> {
-        Ok(states[0])
+        Ok(self.config.clamp(states[0]))
     }
 
     fn rates(
@@ -172,7 +173,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
     ) -> Result<(Output<R>, States<R>), Error> {
         let start = self.start.ok_or(Error::NotStarted)?;
         let out = self.evaluate(&start, &from_array(states), m, r, model)?;
-        Ok((out, [out.u_dot, out.s, out.chi_hat_dot]))
+        Ok((out, out.state_rates()))
     }
 
     fn project(&self, states: States<R>) -> States<R> {

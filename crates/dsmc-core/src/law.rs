@@ -58,6 +58,15 @@ pub struct Output<R> {
     pub saturated: bool,
 }
 
+impl<R: Real> Output<R> {
+    /// The rates of the controller's states (u, int(s), chi^): u', s and chi^', with int(s) held
+    /// while the output limit holds u (conditional integration, like u' and chi^').
+    #[inline(always)]
+    pub fn state_rates(&self) -> [R; 3] {
+        [self.u_dot, if self.saturated { R::zero() } else { self.s }, self.chi_hat_dot]
+    }
+}
+
 /// Evaluates the law (13) / (23) at time `tau` since the start, for the state `state`.
 ///
 /// With e'' = x2' - x1d'', s' from eq. (16), and the nominal s'_n, s''_n (d = 0):
@@ -67,7 +76,7 @@ pub struct Output<R> {
 /// derivatives from the model's partials and the acceleration used.
 ///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
-/// `powf` (a `sqrt` for eta = 1/2), four divisions; no allocation.
+/// `powf` (a `sqrt` for eta = 1/2), five divisions; no allocation.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate<R: Real>(
     config: &Config<R>,
@@ -104,10 +113,13 @@ pub fn evaluate<R: Real>(
 /// Rejects an output that overflowed from finite inputs.
 pub(crate) fn check_output<R: Real>(out: &Output<R>) -> Result<(), Error> {
     let l = &out.terminal;
-    if all_finite([out.u_dot, out.s, out.s_dot, out.sigma, out.chi_hat_dot, l.l, l.l1, l.l2, l.l3]) {
+    let parts = [out.u_dot_equivalent, out.u_dot_reaching, out.u_dot_switching];
+    if all_finite([out.u_dot, out.s, out.s_dot, out.sigma, out.chi_hat_dot, l.l, l.l1, l.l2, l.l3])
+        && all_finite(parts)
+    {
         Ok(())
     } else {
-        Err(Error::Overflow("u'"))
+        Err(Error::Overflow("the law's outputs"))
     }
 }
 

@@ -60,7 +60,7 @@ pub struct Accumulator<R> {
     ise: R,
     itae: R,
     sum_sq_after: R,
-    count_after: u32,
+    count_after: u64,
     max_after: R,
     settled_since: Option<R>,
     control_energy: R,
@@ -154,7 +154,7 @@ impl<R: Real> Accumulator<R> {
         }
         if t >= self.options.after {
             self.sum_sq_after += e * e;
-            self.count_after += 1;
+            self.count_after = self.count_after.saturating_add(1);
             self.max_after = self.max_after.max(e.abs());
         }
         if e.abs() > self.options.band {
@@ -172,7 +172,7 @@ impl<R: Real> Accumulator<R> {
         let rms_after = if self.count_after == 0 {
             R::zero()
         } else {
-            (self.sum_sq_after / lit::<R>(f64::from(self.count_after))).sqrt()
+            (self.sum_sq_after / lit::<R>(self.count_after as f64)).sqrt()
         };
         Metrics {
             iae: self.iae,

@@ -1,5 +1,6 @@
 //! Seeded white measurement noise for studies of sampled control (issue 5): a [`ControlLaw`]
-//! wrapper that adds Gaussian noise to the measurement before the controller sees it.
+//! wrapper whose [`ControlLaw::sense`] adds Gaussian noise to what the controller measures; the
+//! simulator then evaluates the controller's model at the noisy state too, as firmware would.
 
 use crate::control_law::{ControlLaw, States};
 use crate::error::{Error, non_negative};
@@ -48,8 +49,8 @@ impl SplitMix64 {
     }
 }
 
-/// `inner` fed measurements with seeded Gaussian noise; sampled simulation only (white noise has no
-/// meaning inside an RK4 stage).
+/// `inner` fed measurements with seeded Gaussian noise by [`crate::simulate`]; sampled simulation
+/// only (white noise has no meaning inside an RK4 stage).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Noisy<C, R> {
     inner: C,
@@ -77,8 +78,19 @@ impl<C: ControlLaw<R>, R: Real> ControlLaw<R> for Noisy<C, R> {
         self.inner.held()
     }
 
-    /// Steps `inner` on the noisy measurement; the outputs' e and e' are those it saw. On error the
-    /// generator is rewound too, so a failed step changes nothing.
+    /// `m` with seeded Gaussian noise on x1, x2 and the acceleration (when measured).
+    fn sense(&mut self, m: &Measurement<R>) -> Measurement<R> {
+        let l = self.levels;
+        let rng = &mut self.rng;
+        Measurement {
+            t: m.t,
+            x1: m.x1 + l.x1 * rng.normal::<R>(),
+            x2: m.x2 + l.x2 * rng.normal::<R>(),
+            acceleration: m.acceleration.map(|a| a + l.acceleration * rng.normal::<R>()),
+        }
+    }
+
+    /// Steps `inner` on `m`, which [`ControlLaw::sense`] has already made noisy.
     fn step(
         &mut self,
         m: &Measurement<R>,
@@ -86,17 +98,7 @@ impl<C: ControlLaw<R>, R: Real> ControlLaw<R> for Noisy<C, R> {
         model: &Model<R>,
         dt: R,
     ) -> Result<Output<R>, Error> {
-        let mut rng = self.rng;
-        let l = &self.levels;
-        let noisy = Measurement {
-            t: m.t,
-            x1: m.x1 + l.x1 * rng.normal::<R>(),
-            x2: m.x2 + l.x2 * rng.normal::<R>(),
-            acceleration: m.acceleration.map(|a| a + l.acceleration * rng.normal::<R>()),
-        };
-        let out = self.inner.step(&noisy, r, model, dt)?;
-        self.rng = rng;
-        Ok(out)
+        self.inner.step(m, r, model, dt)
     }
 
     fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {

@@ -1,5 +1,9 @@
 //! The terminal function l(t) of eq. (7)-(10): a quintic that starts at the initial error and its
 //! first two derivatives and reaches zero, with zero slope and curvature, at the terminal time T.
+//!
+//! Assumption 1 asks only l, l', l'' to vanish at T, so l''' jumps there (by -16 on the paper's run):
+//! u' jumps with it while u stays continuous, and a fixed-step integrator makes an O(dt) error at
+//! that one step.
 
 use crate::Real;
 use crate::real::lit;
@@ -64,7 +68,7 @@ impl<R: Real> TerminalFunction<R> {
 
     /// l, l', l'', l''' at `tau` (time since the start); all zero for `tau >= T`.
     ///
-    /// Cost: about 25 flops (Horner), no branch beyond the comparison with T.
+    /// Cost: about 40 flops (Horner for four polynomials), no branch beyond the comparison with T.
     #[inline]
     pub fn eval(&self, tau: R) -> TerminalValues<R> {
         if tau >= self.terminal_time {

@@ -59,12 +59,22 @@ fn boundary_layer_smc_stays_in_its_layer_without_chattering() {
 
 #[test]
 fn super_twisting_reaches_second_order_sliding_accuracy() {
-    // Sampled super-twisting keeps |s| = O(dt^2) (Levant 2003); with the constant of order
-    // lambda^2 + alpha, |s| <= 10 (lambda^2 + alpha) dt^2 is a generous instance of that bound.
+    // Sampled super-twisting keeps |s| = O(dt^2) (Levant 2003): halving dt must divide max |s| by
+    // about 4 (more than 3 allows for the constant's own variation), where a first-order sliding mode
+    // would only halve it.
     let g = SuperTwistingGains::paper_like();
     let r = run(SuperTwisting::new(g, None).unwrap(), SAMPLED);
     let s_max = max_after(&r, 3.0, |p| p.output.s.abs());
-    assert!(s_max <= 10.0 * (g.lambda * g.lambda + g.alpha) * 1e-6, "|s| {s_max}");
+    let sim = SimConfig::over(10.0, 5e-4, SAMPLED, AccelerationSource::Nominal).unwrap();
+    let mut fine = 0.0f64;
+    let mut c = SuperTwisting::new(g, None).unwrap();
+    simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |p| {
+        if p.t >= 3.0 {
+            fine = fine.max(p.output.s.abs());
+        }
+    })
+    .unwrap();
+    assert!(s_max / fine > 3.0, "|s| {s_max} at dt 1 ms, {fine} at 0.5 ms");
     assert!(total_variation(&r) < 100.0, "u is continuous: TV(u) {}", total_variation(&r));
     let cont = run(SuperTwisting::new(g, None).unwrap(), Mode::Continuous);
     assert!(max_after(&cont, 5.0, |p| p.output.e.abs()) < 1e-3);

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{SAMPLED, f, paper_run, run};
+use common::{SAMPLED, f, paper_run};
 use dsmc_core::{AccelerationSource::*, Config, Gains, InvertedPendulum, Mode, Sample};
 
 const T: f64 = 1.0;
@@ -98,9 +98,15 @@ fn sigma_bound(g: &Gains<f64>, lambda_max: f64) -> f64 {
 
 /// max |Lambda| along a run: Lambda = (kp g2 + kd g1) d + kd g2 d' (eq. 14), with d from the plant's
 /// disturbance at the recorded states and d' by central differences.
-fn lambda_max(run: &[Sample<f64>], g: &Gains<f64>) -> f64 {
+fn lambda_max(run: &[Sample<f64>], g: &Gains<f64>, mode: Mode) -> f64 {
     let disturbance = InvertedPendulum::<f64>::paper().disturbance;
-    let d: Vec<f64> = run.iter().map(|p| disturbance.eval(p.t, p.x1, p.output.u)).collect();
+    // The u the plant saw at sample k: the state in continuous mode; in sampled mode the output of
+    // the previous sample (sample k's own output is u(t_k + dt), held from t_k on), u(0) = 0 at k = 0.
+    let seen = |k: usize| match mode {
+        Mode::Continuous => run[k].output.u,
+        Mode::Sampled { .. } => k.checked_sub(1).map_or(0.0, |j| run[j].output.u),
+    };
+    let d: Vec<f64> = run.iter().enumerate().map(|(k, p)| disturbance.eval(p.t, p.x1, seen(k))).collect();
     (1..run.len() - 1)
         .map(|k| {
             let d_dot = (d[k + 1] - d[k - 1]) / (run[k + 1].t - run[k - 1].t);
@@ -111,13 +117,16 @@ fn lambda_max(run: &[Sample<f64>], g: &Gains<f64>) -> f64 {
 
 /// After T the terminal function is zero and e = h2 * h1 * sigma with zero initial conditions, so
 /// |e| <= ||h2||_1 ||h1||_1 sup|sigma|, with ||h2||_1 = 1 / g1 for s = g1 e + g2 e'.
+/// The sigma bound rests on sigma' = Lambda - reaching - switching, exact in continuous time; the
+/// sampled controller (explicit Euler, u held) perturbs it by O(dt), and the test checks that the
+/// same bound still holds there at dt = 1 ms rather than assuming it.
 #[test]
 fn tracks_within_the_bound_derived_from_the_disturbance() {
     let config = paper(T);
     let g = config.gains;
     for mode in [Mode::Continuous, SAMPLED] {
         let run = paper_run(config, 10.0, 1e-3, mode, Measured);
-        let sigma_max = sigma_bound(&g, lambda_max(&run, &g));
+        let sigma_max = sigma_bound(&g, lambda_max(&run, &g, mode));
         let observed_sigma = run.iter().map(|p| p.output.sigma.abs()).fold(0.0, f64::max);
         assert!(observed_sigma <= sigma_max, "{mode:?}: |sigma| {observed_sigma} > bound {sigma_max}");
         let e_bound = l1_sigma_to_s(&g) / g.g1 * sigma_max;
@@ -199,46 +208,16 @@ fn f32_agrees_with_f64() {
 
 #[test]
 fn kd_and_g2_other_than_one_still_track() {
-    // kd = 1 hides a missing kd in (kd g2 b)^-1; kd = 2, g2 = 1.2 does not.
+    // Gains other than the paper's still track within the derived bound (a missing kd in the law's
+    // factor is caught by tests/law.rs, not here: the bound follows the run).
     let mut config = Config::<f64>::paper(2.0);
     config.gains.kd = 2.0;
     config.gains.g2 = 1.2;
     let run = paper_run(config, 10.0, 1e-3, Mode::Continuous, Measured);
     assert!(run[0].output.sigma.abs() < 1e-14);
     let g = config.gains;
-    let e_bound = l1_sigma_to_s(&g) / g.g1 * sigma_bound(&g, lambda_max(&run, &g));
+    let e_bound = l1_sigma_to_s(&g) / g.g1 * sigma_bound(&g, lambda_max(&run, &g, Mode::Continuous));
     let e_max = run.iter().filter(|p| p.t >= 3.0).map(|p| p.output.e.abs()).fold(0.0, f64::max);
     eprintln!("kd 2, g2 1.2: max|e| {e_max:.5}, bound {e_bound:.5}");
     assert!(e_max <= e_bound);
-}
-
-#[test]
-fn sigma_follows_the_reaching_law_without_disturbance() {
-    // With d = 0 and the measured acceleration, eq. (18) with (13) gives exactly
-    // sigma' = -kappa |sigma|^eta sgn(sigma) - gamma sigma - chi^ sat(sigma): check it by differentiating
-    // the recorded sigma by central differences on a fine step. Their error is O(dt^2 sigma''') but
-    // larger where |sigma|^eta crosses 0; 1e-3 is 0.1 % of the largest sigma' here (about 1), while
-    // a wrong factor or term in the law (e.g. (g2 b)^-1 for (kd g2 b)^-1) gives errors of order 1.
-    let mut config = Config::<f64>::paper(2.0);
-    config.gains.kd = 2.0;
-    config.gains.g2 = 1.2;
-    config.switching = dsmc_core::Switching::Saturation { phi: 0.05 };
-    let mut plant = InvertedPendulum::paper();
-    plant.disturbance = dsmc_core::plant::Disturbance::none();
-    config.adaptation = dsmc_core::Adaptation::Fixed { chi: 0.5 };
-    let dt = 1e-4;
-    let run = run(config, &plant, 3.0, dt, Mode::Continuous, Measured);
-    let g = config.gains;
-    let mut worst: f64 = 0.0;
-    // l''' of the quintic jumps at T; the one step that meets T makes an O(dt) error in sigma there
-    // (see `continuous_mode_converges_under_step_refinement`), so the differences across it are skipped.
-    for k in (1..run.len() - 1).filter(|&k| (run[k].t - 2.0).abs() > 1.5 * dt) {
-        let sigma = run[k].output.sigma;
-        let rate = (run[k + 1].output.sigma - run[k - 1].output.sigma) / (2.0 * dt);
-        let sat = if sigma.abs() > 0.05 { sigma.signum() } else { sigma / 0.05 };
-        let law = -g.kappa * sigma.abs().powf(g.eta) * sigma.signum() - g.gamma * sigma - 0.5 * sat;
-        worst = worst.max((rate - law).abs());
-    }
-    eprintln!("sigma' vs reaching law: max deviation {worst:.3e}");
-    assert!(worst < 1e-3, "sigma' deviates from the reaching law by {worst}");
 }

@@ -149,3 +149,49 @@ fn coupled_solve_satisfies_b_u_dot_equals_minus_w() {
         assert!((u_dot - expected).norm() < 1e-12 * expected.norm());
     }
 }
+
+#[test]
+fn one_channel_law_equals_the_scalar_law_with_every_partial_acting() {
+    // The pendulum's df/dt, db/dx2, db/dt are 0; this plant's are not, so each term of b' = db/dx1 x2
+    // + db/dx2 x2' + db/dt and f' must match between the two paths.
+    use dsmc_core::{Measurement, State, TerminalFunction};
+    let mut config = Config::<f64>::paper(2.0);
+    config.gains.kd = 2.0;
+    let terminal = TerminalFunction::new(0.3, -0.4, 1.1, 2.0);
+    let reference = Sine { amplitude: 0.5, omega: 1.3, phase: 0.2, offset: 0.0 };
+    for (t, x1, x2, u, a) in [(0.3, 0.1, 0.2, 0.3, Some(1.7)), (1.1, -0.4, 1.2, -2.0, None)] {
+        let md = common::synthetic(t, x1, x2);
+        let state = State { u, integral_s: 0.2, chi_hat: 0.5 };
+        let m = Measurement { t, x1, x2, acceleration: a };
+        let scalar =
+            dsmc_core::law::evaluate(&config, &terminal, t, &state, &m, &reference.at(t), &md).unwrap();
+        let one = |v: f64| SMatrix::<f64, 1, 1>::new(v);
+        let model = MultiModel {
+            f: SVector::from([md.f]),
+            b: one(md.b),
+            df_dx1: one(md.df_dx1),
+            df_dx2: one(md.df_dx2),
+            df_dt: SVector::from([md.df_dt]),
+            db_dx1: [one(md.db_dx1)],
+            db_dx2: [one(md.db_dx2)],
+            db_dt: one(md.db_dt),
+        };
+        let m = MultiMeasurement {
+            t,
+            x1: SVector::from([x1]),
+            x2: SVector::from([x2]),
+            acceleration: a.map(|a| SVector::from([a])),
+        };
+        let multi = dsmc_core::multi::evaluate(
+            &MultiConfig::shared(config),
+            &[terminal],
+            t,
+            &[state],
+            &m,
+            &[reference.at(t)],
+            &model,
+        )
+        .unwrap();
+        assert_eq!(scalar, multi[0]);
+    }
+}

@@ -177,8 +177,9 @@ fn errors_say_what_and_why() {
 
 #[test]
 fn output_limit_holds_u_and_stops_adaptation() {
+    // 7 N clips the unlimited run's 7.13 N peak: feasible (tracking under it: the next test).
     let mut config = Config::<f64>::paper(1.0);
-    config.output_limit = Some(2.0);
+    config.output_limit = Some(7.0);
     let mut c = Controller::new(config).unwrap();
     let sim = SimConfig::over(10.0, 1e-3, Mode::Sampled { plant_substeps: 1 }, AccelerationSource::Measured)
         .unwrap();
@@ -193,8 +194,103 @@ fn output_limit_holds_u_and_stops_adaptation() {
         last_chi = p.output.chi_hat;
     })
     .unwrap();
-    assert!(max_u <= 2.0, "|u| {max_u} exceeds the limit");
-    assert!(saturated > 0, "the limit was reached (unlimited |u| peaks near 7 N)");
+    assert!(max_u <= 7.0, "|u| {max_u} exceeds the limit");
+    assert!(saturated > 0, "the limit was reached (unlimited |u| peaks at 7.13 N)");
     assert!(chi_while_saturated, "anti-windup: u' and chi^' held at 0 while saturated");
     assert!(last_chi > 0.0);
+}
+
+#[test]
+fn a_feasible_output_limit_still_tracks() {
+    // Unlimited, |u| peaks at 7.13 N; 7 N clips the peak briefly and the loop must still track.
+    let mut config = Config::<f64>::paper(1.0);
+    config.output_limit = Some(7.0);
+    for mode in [Mode::Continuous, Mode::Sampled { plant_substeps: 1 }] {
+        let mut c = Controller::new(config).unwrap();
+        let sim = SimConfig::over(10.0, 1e-3, mode, AccelerationSource::Measured).unwrap();
+        let (mut saturated, mut e_max) = (0usize, 0.0f64);
+        simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |p| {
+            saturated += usize::from(p.output.saturated);
+            if p.t >= 9.0 {
+                e_max = e_max.max(p.output.e.abs());
+            }
+        })
+        .unwrap();
+        // The peak is clipped, and a second later the unclipped loop's bound applies again.
+        assert!(saturated > 0, "{mode:?}: the limit is reached");
+        assert!(e_max < 5e-3, "{mode:?}: max |e| in the last second {e_max}");
+    }
+}
+
+/// The pendulum, recording the largest |u| the plant is ever driven with.
+struct Recording(InvertedPendulum<f64>, core::cell::Cell<f64>);
+
+impl Plant<f64> for Recording {
+    fn model(&self, t: f64, x1: f64, x2: f64) -> dsmc_core::Model<f64> {
+        self.0.model(t, x1, x2)
+    }
+    fn acceleration(&self, t: f64, x1: f64, x2: f64, u: f64) -> f64 {
+        self.1.set(self.1.get().max(u.abs()));
+        self.0.acceleration(t, x1, x2, u)
+    }
+}
+
+#[test]
+fn the_plant_never_sees_u_past_the_limit_in_either_mode() {
+    let mut config = Config::<f64>::paper(1.0);
+    config.output_limit = Some(2.0);
+    for mode in [Mode::Continuous, Mode::Sampled { plant_substeps: 4 }] {
+        let plant = Recording(InvertedPendulum::paper(), core::cell::Cell::new(0.0));
+        let mut c = Controller::new(config).unwrap();
+        let sim = SimConfig::over(1.0, 1e-3, mode, AccelerationSource::Measured).unwrap();
+        simulate(&mut c, &plant, &Sine::paper(), [0.5, -1.0], &sim, |_| {}).unwrap();
+        assert!(plant.1.get() <= 2.0, "{mode:?}: the plant saw |u| = {}", plant.1.get());
+    }
+}
+
+#[test]
+fn a_failed_simulation_leaves_the_controller_as_it_was() {
+    // Starting at x1 = pi/2 fails at once (b = 0); the controller must not keep that start's terminal
+    // function, or a second run from [0.5, -1] would begin off the manifold.
+    for mode in [Mode::Continuous, Mode::Sampled { plant_substeps: 1 }] {
+        let mut c = Controller::new(Config::paper(1.0)).unwrap();
+        let fresh = c;
+        let sim = SimConfig::over(1.0, 1e-3, mode, AccelerationSource::Measured).unwrap();
+        let pendulum = InvertedPendulum::paper();
+        assert!(
+            simulate(&mut c, &pendulum, &Sine::paper(), [core::f64::consts::FRAC_PI_2, 0.0], &sim, |_| {})
+                .is_err()
+        );
+        assert_eq!(c, fresh, "{mode:?}");
+        let mut sigma0 = f64::NAN;
+        simulate(&mut c, &pendulum, &Sine::paper(), [0.5, -1.0], &sim, |p| {
+            if p.t == 0.0 {
+                sigma0 = p.output.sigma;
+            }
+        })
+        .unwrap();
+        assert!(sigma0.abs() < 1e-14, "{mode:?}: sigma(0) = {sigma0}");
+    }
+}
+
+#[test]
+fn reset_returns_to_the_initial_state_and_a_later_start_time_anchors_the_terminal_function() {
+    let mut c = Controller::<f64>::new(Config::paper(1.0)).unwrap();
+    let fresh = c;
+    let mut sim =
+        SimConfig::over(2.0, 1e-3, Mode::Sampled { plant_substeps: 1 }, AccelerationSource::Measured)
+            .unwrap();
+    simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |_| {}).unwrap();
+    assert_ne!(c, fresh);
+    c.reset();
+    assert_eq!(c, fresh);
+    // From t0 = 3 s: l(t) starts there, so sigma(t0) = 0 and l reaches 0 at t0 + T.
+    sim.t0 = 3.0;
+    let mut samples = Vec::new();
+    simulate(&mut c, &InvertedPendulum::paper(), &Sine::paper(), [0.5, -1.0], &sim, |p| samples.push(*p))
+        .unwrap();
+    assert_eq!(c.start().unwrap().t0, 3.0);
+    assert!(samples[0].output.sigma.abs() < 1e-14 && samples[0].output.terminal.l != 0.0);
+    let after = samples.iter().find(|p| p.t >= 4.0).unwrap();
+    assert_eq!(after.output.terminal.l, 0.0);
 }

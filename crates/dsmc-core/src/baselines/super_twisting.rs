@@ -33,7 +33,8 @@ impl<R: Real> SuperTwistingGains<R> {
 }
 
 /// Super-twisting control: u = b^-1 (x1d'' - f - c e' - lambda |s|^(1/2) sgn(s) + v), v' = -alpha sgn(s).
-/// u is continuous; the discontinuity sits in v'.
+/// u is continuous; the discontinuity sits in v'. With an output limit, v stops while it would push u
+/// further past the limit (anti-windup).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SuperTwisting<R> {
     gains: SuperTwistingGains<R>,
@@ -82,7 +83,11 @@ impl<R: Real> SuperTwisting<R> {
         if !u.is_finite() {
             return Err(Error::Overflow("u"));
         }
-        Ok((output(u, &err, s, g.alpha, u != raw, m), -g.alpha * sgn(s)))
+        // Anti-windup: v stops while u is clamped and v' would push u further past the limit.
+        let v_dot = -g.alpha * sgn(s);
+        let push = v_dot / model.b;
+        let winds_up = (raw > u && push > R::zero()) || (raw < u && push < R::zero());
+        Ok((output(u, &err, s, g.alpha, u != raw, m), if winds_up { R::zero() } else { v_dot }))
     }
 }
 

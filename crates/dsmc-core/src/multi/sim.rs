@@ -2,7 +2,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::{MultiController, MultiMeasurement, MultiReference};
+use super::{MultiConfig, MultiController, MultiMeasurement, MultiReference};
 use crate::error::Error;
 use crate::plant::{MultiModel, MultiPlant};
 use crate::real::lit;
@@ -25,7 +25,7 @@ pub struct MultiSample<R: nalgebra::Scalar, const N: usize> {
 }
 
 /// Runs the N-channel closed loop from (x1, x2) = `x0` (columns), as [`crate::simulate`] does for one
-/// channel, and returns the final plant state. Cost per step: continuous, four law and plant
+/// channel, and returns the final plant state; on failure the controller is left as it was. Cost per step: continuous, four law and plant
 /// evaluations; sampled, one law and 4 `plant_substeps` plant evaluations. No allocation.
 pub fn simulate<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize>(
     controller: &mut MultiController<R, N>,
@@ -37,13 +37,16 @@ pub fn simulate<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: 
 ) -> Result<SMatrix<R, N, 2>, SimError<R>> {
     let fail = |error| SimError { step: 0, t: config.t0, error };
     crate::error::positive(config.dt, "dt").map_err(fail)?;
-    match config.mode {
-        Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
+    let mut trial = *controller;
+    let x = match config.mode {
+        Mode::Continuous => continuous(&mut trial, plant, reference, x0, config, record),
         Mode::Sampled { plant_substeps: 0 } => Err(fail(Error::NotPositive("plant_substeps"))),
         Mode::Sampled { plant_substeps } => {
-            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+            sampled(&mut trial, plant, reference, x0, config, plant_substeps, record)
         }
-    }
+    }?;
+    *controller = trial;
+    Ok(x)
 }
 
 /// The controller's view of the plant at (t, x) with input u: measurement, nominal model, true x2'.
@@ -63,8 +66,9 @@ fn observe<R: Real, P: MultiPlant<R, N>, const N: usize>(
     (MultiMeasurement { t, x1, x2, acceleration }, plant.model(t, &x1, &x2), true_acceleration)
 }
 
-fn controls<R: Real, const N: usize>(states: &[State<R>; N]) -> SVector<R, N> {
-    SVector::from_fn(|i, _| states[i].u)
+/// The controls the plant sees: each channel's u, clamped to its output limit.
+fn controls<R: Real, const N: usize>(config: &MultiConfig<R, N>, states: &[State<R>; N]) -> SVector<R, N> {
+    SVector::from_fn(|i, _| config.channels[i].clamp(states[i].u))
 }
 
 fn sampled<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize>(
@@ -82,7 +86,8 @@ fn sampled<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize
         let t = config.t0 + lit::<R>(k as f64) * config.dt;
         let fail = |error| SimError { step: k, t, error };
         let r = reference.at(t);
-        let (m, model, _) = observe(plant, config.acceleration, t, &x, &controls(&controller.states()));
+        let (m, model, _) =
+            observe(plant, config.acceleration, t, &x, &controls(controller.config(), &controller.states()));
         let outputs = controller.step(&m, &r, &model, config.dt).map_err(fail)?;
         record(&MultiSample { t, x1: m.x1, x2: m.x2, reference: r, outputs });
         if k == config.steps {
@@ -120,7 +125,8 @@ fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: us
         Some(start) => start,
         None => {
             let t = config.t0;
-            let (m, model, _) = observe(plant, source, t, &x0, &controls(&controller.states()));
+            let (m, model, _) =
+                observe(plant, source, t, &x0, &controls(controller.config(), &controller.states()));
             controller.start_at(&m, &reference.at(t), &model).map_err(|error| SimError {
                 step: 0,
                 t,
@@ -136,16 +142,10 @@ fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: us
     let rhs = |t: R, z: &Joint<R, N>| -> JointRates<R, N> {
         let (x, states) = split(z);
         let r = reference.at(t);
-        let (m, model, true_acceleration) = observe(plant, source, t, &x, &controls(&states));
+        let (m, model, true_acceleration) = observe(plant, source, t, &x, &controls(ctrl.config(), &states));
         let outputs = ctrl.evaluate(&start, &states, &m, &r, &model)?;
-        let rate = |f: fn(&Output<R>) -> R| SVector::<R, N>::from_fn(|i, _| f(&outputs[i]));
-        let d = Joint::<R, N>::from_columns(&[
-            m.x2,
-            true_acceleration,
-            rate(|o| o.u_dot),
-            rate(|o| o.s),
-            rate(|o| o.chi_hat_dot),
-        ]);
+        let rate = |j: usize| SVector::<R, N>::from_fn(|i, _| outputs[i].state_rates()[j]);
+        let d = Joint::<R, N>::from_columns(&[m.x2, true_acceleration, rate(0), rate(1), rate(2)]);
         Ok((d, outputs, r))
     };
     let states0 = controller.states();

@@ -82,7 +82,7 @@ impl<R: Real> InvertedPendulum<R> {
 
 impl<R: Real> Plant<R> for InvertedPendulum<R> {
     /// f, b of eq. (29) and their analytic partials (df/dt = db/dt = db/dx2 = 0).
-    /// Cost: one sin_cos, two divisions, about 30 flops.
+    /// Cost: one sin_cos, one division, about 30 flops.
     #[inline]
     fn model(&self, _t: R, x1: R, x2: R) -> Model<R> {
         let (sin, cos) = x1.sin_cos();

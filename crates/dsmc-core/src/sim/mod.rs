@@ -101,10 +101,12 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 
 /// Runs the closed loop from plant state `x0`, calling `record` for each of the `steps + 1` samples,
 /// and returns the final plant state. The controller continues from its current state (a fresh one
-/// starts its terminal function at `config.t0`) and holds the final state afterwards.
+/// starts its terminal function at `config.t0`) and holds the final state afterwards; if the run
+/// fails, the controller is left as it was.
 ///
-/// Cost per step: continuous, four law and plant evaluations; sampled, one law and
-/// 4 `plant_substeps` plant evaluations. No allocation.
+/// Cost per step: continuous, four law evaluations and eight model evaluations (the model and the
+/// true acceleration at each RK4 stage); sampled, one law, one or two model evaluations (two with the
+/// measured acceleration) and 4 `plant_substeps` true accelerations. No allocation.
 pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     controller: &mut C,
     plant: &P,
@@ -115,19 +117,28 @@ pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
 ) -> Result<[R; 2], SimError<R>> {
     let fail = |error| SimError { step: 0, t: config.t0, error };
     positive(config.dt, "dt").map_err(fail)?;
-    match config.mode {
-        Mode::Continuous => continuous(controller, plant, reference, x0, config, record),
+    let mut trial = controller.clone();
+    let x = match config.mode {
+        Mode::Continuous => continuous(&mut trial, plant, reference, x0, config, record),
         Mode::Sampled { plant_substeps: 0 } => Err(fail(Error::NotPositive("plant_substeps"))),
         Mode::Sampled { plant_substeps } => {
-            sampled(controller, plant, reference, x0, config, plant_substeps, record)
+            sampled(&mut trial, plant, reference, x0, config, plant_substeps, record)
         }
-    }
+    }?;
+    *controller = trial;
+    Ok(x)
 }
 
-/// The measurement at (t, x), with the acceleration the source chose given the plant's true one.
-fn measure<R: Real>(source: AccelerationSource, t: R, x: &[R; 2], true_acceleration: R) -> Measurement<R> {
+/// The measurement at (t, x): with the plant's true acceleration if the source is `Measured`.
+fn measure<R: Real, P: Plant<R>>(
+    plant: &P,
+    source: AccelerationSource,
+    t: R,
+    x: &[R; 2],
+    u: R,
+) -> Measurement<R> {
     let acceleration = match source {
-        AccelerationSource::Measured => Some(true_acceleration),
+        AccelerationSource::Measured => Some(plant.acceleration(t, x[0], x[1], u)),
         AccelerationSource::Nominal => None,
     };
     Measurement { t, x1: x[0], x2: x[1], acceleration }
@@ -152,8 +163,10 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let t = time_of(config, k);
         let fail = |error| SimError { step: k, t, error };
         let r = reference.at(t);
-        let m = measure(config.acceleration, t, &x, plant.acceleration(t, x[0], x[1], controller.held()));
-        let output = controller.step(&m, &r, &plant.model(t, x[0], x[1]), config.dt).map_err(fail)?;
+        // The controller sees its sensors' reading, and evaluates its model there.
+        let seen = controller.sense(&measure(plant, config.acceleration, t, &x, controller.held()));
+        let output =
+            controller.step(&seen, &r, &plant.model(t, seen.x1, seen.x2), config.dt).map_err(fail)?;
         record(&Sample { t, x1: x[0], x2: x[1], reference: r, output });
         if k == config.steps {
             break;
@@ -183,26 +196,37 @@ fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     mut record: impl FnMut(&Sample<R>),
 ) -> Result<[R; 2], SimError<R>> {
     let source = config.acceleration;
-    {
-        let t = config.t0;
-        let r = reference.at(t);
-        let model = plant.model(t, x0[0], x0[1]);
-        let states = controller.states();
-        let begin = |c: &mut C| -> Result<(), Error> {
-            let u =
-                c.control(&states, &measure(AccelerationSource::Nominal, t, &x0, R::zero()), &r, &model)?;
-            c.begin(&measure(source, t, &x0, plant.acceleration(t, x0[0], x0[1], u)), &r, &model)
-        };
-        begin(controller).map_err(|error| SimError { step: 0, t, error })?;
-    }
+    let t0 = config.t0;
+    let begin = |c: &mut C| -> Result<(), Error> {
+        let (r, model) = (reference.at(t0), plant.model(t0, x0[0], x0[1]));
+        let u = c.control(
+            &c.states(),
+            &measure(plant, AccelerationSource::Nominal, t0, &x0, R::zero()),
+            &r,
+            &model,
+        )?;
+        c.begin(&measure(plant, source, t0, &x0, u), &r, &model)
+    };
+    begin(controller).map_err(|error| SimError { step: 0, t: t0, error })?;
     let ctrl = &*controller;
     let rhs = |t: R, z: &Joint<R>| -> JointRates<R> {
         let (x, states) = ([z[0], z[1]], [z[2], z[3], z[4]]);
         let r = reference.at(t);
         let model = plant.model(t, x[0], x[1]);
-        let u = ctrl.control(&states, &measure(AccelerationSource::Nominal, t, &x, R::zero()), &r, &model)?;
+        let u = ctrl.control(
+            &states,
+            &measure(plant, AccelerationSource::Nominal, t, &x, R::zero()),
+            &r,
+            &model,
+        )?;
         let true_acceleration = plant.acceleration(t, x[0], x[1], u);
-        let (out, rates) = ctrl.rates(&states, &measure(source, t, &x, true_acceleration), &r, &model)?;
+        let m = Measurement {
+            t,
+            x1: x[0],
+            x2: x[1],
+            acceleration: matches!(source, AccelerationSource::Measured).then_some(true_acceleration),
+        };
+        let (out, rates) = ctrl.rates(&states, &m, &r, &model)?;
         Ok(([z[1], true_acceleration, rates[0], rates[1], rates[2]], out, r))
     };
     let s0 = controller.states();

@@ -65,3 +65,17 @@ pub fn sigma_to_error_l1(g: &dsmc_core::Gains<f64>, from: f64) -> (f64, f64) {
     }
     (total, tail)
 }
+
+/// A time-varying plant with df/dx1, df/dx2, df/dt, db/dx1, db/dx2, db/dt all non-zero.
+pub fn synthetic(t: f64, x1: f64, x2: f64) -> dsmc_core::Model<f64> {
+    dsmc_core::Model {
+        f: 3.0 * x1.sin() + 0.4 * x2 * x2 + 0.5 * (2.0 * t).sin(),
+        b: 2.0 + 0.3 * x1.sin() + 0.2 * x2 + 0.1 * t,
+        df_dx1: 3.0 * x1.cos(),
+        df_dx2: 0.8 * x2,
+        df_dt: (2.0 * t).cos(),
+        db_dx1: 0.3 * x1.cos(),
+        db_dx2: 0.2,
+        db_dt: 0.1,
+    }
+}
