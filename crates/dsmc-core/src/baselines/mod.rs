@@ -10,7 +10,98 @@ pub use pid::{Pid, PidGains};
 pub use smc::{Smc, SmcGains};
 pub use super_twisting::{SuperTwisting, SuperTwistingGains};
 
-use crate::error::{Error, finite};
+/// A law whose u is a function of at most one integrated state v and the measurement, evaluated
+/// together with v': the shape of every baseline here. [`one_state_control_law!`] turns it into a
+/// [`ControlLaw`] (explicit Euler on v per sample, RK4 in continuous mode).
+trait OneStateLaw<R: Real>: Clone {
+    /// The outputs (u among them) and v' at state `v`.
+    fn evaluate(
+        &self,
+        v: R,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, R), Error>;
+    /// The state v now.
+    fn v(&self) -> R;
+    /// The u held since the last step.
+    fn held_u(&self) -> R;
+    /// Stores v and the u to hold.
+    fn store(&mut self, v: R, held: R);
+}
+
+/// `impl ControlLaw for $law<R>` from its [`OneStateLaw`] (a blanket impl would overlap the others).
+macro_rules! one_state_control_law {
+    ($law:ident) => {
+        impl<R: Real> ControlLaw<R> for $law<R> {
+            fn held(&self) -> R {
+                self.held_u()
+            }
+
+            fn step(
+                &mut self,
+                m: &Measurement<R>,
+                r: &ReferenceValues<R>,
+                model: &Model<R>,
+                dt: R,
+            ) -> Result<Output<R>, Error> {
+                positive(dt, "dt")?;
+                let (out, v_dot) = self.evaluate(self.v(), m, r, model)?;
+                let v = self.v() + dt * v_dot;
+                if !v.is_finite() {
+                    return Err(Error::Overflow("controller state"));
+                }
+                self.store(v, out.u);
+                Ok(out)
+            }
+
+            fn begin(
+                &mut self,
+                _: &Measurement<R>,
+                _: &ReferenceValues<R>,
+                _: &Model<R>,
+            ) -> Result<(), Error> {
+                Ok(())
+            }
+
+            fn states(&self) -> States<R> {
+                [self.v(), R::zero(), R::zero()]
+            }
+
+            fn control(
+                &self,
+                s: &States<R>,
+                m: &Measurement<R>,
+                r: &ReferenceValues<R>,
+                model: &Model<R>,
+            ) -> Result<R, Error> {
+                self.evaluate(s[0], m, r, model).map(|(out, _)| out.u)
+            }
+
+            fn rates(
+                &self,
+                s: &States<R>,
+                m: &Measurement<R>,
+                r: &ReferenceValues<R>,
+                model: &Model<R>,
+            ) -> Result<(Output<R>, States<R>), Error> {
+                let (out, v_dot) = self.evaluate(s[0], m, r, model)?;
+                Ok((out, [v_dot, R::zero(), R::zero()]))
+            }
+
+            fn set_states(&mut self, s: States<R>) {
+                self.store(s[0], self.held_u());
+            }
+        }
+    };
+}
+
+one_state_control_law!(Smc);
+one_state_control_law!(SuperTwisting);
+one_state_control_law!(Pid);
+
+use crate::control_law::{ControlLaw, States};
+use crate::error::{Error, finite, positive};
 use crate::manifold::Errors;
 use crate::real::all_finite;
 use crate::{Measurement, Model, Output, Real, ReferenceValues};
@@ -76,5 +167,5 @@ fn output<R: Real>(u: R, err: &Errors<R>, s: R, gain: R, saturated: bool, m: &Me
 
 /// Checks a value that must be finite and positive, for the baselines' gains.
 fn gain<R: Real>(x: R, name: &'static str) -> Result<(), Error> {
-    crate::error::positive(x, name).map(|_| ())
+    positive(x, name).map(|_| ())
 }

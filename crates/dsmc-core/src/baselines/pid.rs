@@ -1,7 +1,6 @@
 //! A PID on the tracking error with output limits and conditional-integration anti-windup.
 
-use super::{check, clamp, errors, gain, output};
-use crate::control_law::{ControlLaw, States};
+use super::{OneStateLaw, check, clamp, errors, gain, output};
 use crate::real::lit;
 use crate::{Error, Measurement, Model, Output, Real, ReferenceValues};
 
@@ -82,55 +81,27 @@ impl<R: Real> Pid<R> {
     }
 }
 
-impl<R: Real> ControlLaw<R> for Pid<R> {
-    fn held(&self) -> R {
+impl<R: Real> OneStateLaw<R> for Pid<R> {
+    /// v is int(e).
+    fn evaluate(
+        &self,
+        v: R,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, R), Error> {
+        self.law(v, m, r, model)
+    }
+
+    fn v(&self) -> R {
+        self.integral
+    }
+
+    fn held_u(&self) -> R {
         self.held
     }
 
-    fn step(
-        &mut self,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-        dt: R,
-    ) -> Result<Output<R>, Error> {
-        crate::error::positive(dt, "dt")?;
-        let (out, rate) = self.law(self.integral, m, r, model)?;
-        self.integral += dt * rate;
-        self.held = out.u;
-        Ok(out)
-    }
-
-    fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {
-        Ok(())
-    }
-
-    fn states(&self) -> States<R> {
-        [self.integral, R::zero(), R::zero()]
-    }
-
-    fn control(
-        &self,
-        s: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<R, Error> {
-        self.law(s[0], m, r, model).map(|(o, _)| o.u)
-    }
-
-    fn rates(
-        &self,
-        s: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<(Output<R>, States<R>), Error> {
-        let (out, rate) = self.law(s[0], m, r, model)?;
-        Ok((out, [rate, R::zero(), R::zero()]))
-    }
-
-    fn set_states(&mut self, s: States<R>) {
-        self.integral = s[0];
+    fn store(&mut self, v: R, held: R) {
+        (self.integral, self.held) = (v, held);
     }
 }

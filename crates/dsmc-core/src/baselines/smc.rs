@@ -1,7 +1,6 @@
 //! Conventional sliding mode control: s = c e + e', u = u_eq - b^-1 k sw(s).
 
-use super::{check, clamp, equivalent, errors, gain, output};
-use crate::control_law::{ControlLaw, States};
+use super::{OneStateLaw, check, clamp, equivalent, errors, gain, output};
 use crate::real::lit;
 use crate::{Error, Measurement, Model, Output, Real, ReferenceValues, Switching};
 
@@ -75,51 +74,27 @@ impl<R: Real> Smc<R> {
     }
 }
 
-impl<R: Real> ControlLaw<R> for Smc<R> {
-    fn held(&self) -> R {
+impl<R: Real> OneStateLaw<R> for Smc<R> {
+    /// No state: v stays 0.
+    fn evaluate(
+        &self,
+        _: R,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, R), Error> {
+        Ok((self.law(m, r, model)?, R::zero()))
+    }
+
+    fn v(&self) -> R {
+        R::zero()
+    }
+
+    fn held_u(&self) -> R {
         self.held
     }
 
-    fn step(
-        &mut self,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-        dt: R,
-    ) -> Result<Output<R>, Error> {
-        crate::error::positive(dt, "dt")?;
-        let out = self.law(m, r, model)?;
-        self.held = out.u;
-        Ok(out)
+    fn store(&mut self, _: R, held: R) {
+        self.held = held;
     }
-
-    fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {
-        Ok(())
-    }
-
-    fn states(&self) -> States<R> {
-        [R::zero(); 3]
-    }
-
-    fn control(
-        &self,
-        _: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<R, Error> {
-        self.law(m, r, model).map(|o| o.u)
-    }
-
-    fn rates(
-        &self,
-        _: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<(Output<R>, States<R>), Error> {
-        Ok((self.law(m, r, model)?, [R::zero(); 3]))
-    }
-
-    fn set_states(&mut self, _: States<R>) {}
 }

@@ -1,7 +1,6 @@
 //! The super-twisting algorithm (Levant's second-order sliding mode) on s = c e + e'.
 
-use super::{check, clamp, equivalent, errors, gain, output};
-use crate::control_law::{ControlLaw, States};
+use super::{OneStateLaw, check, clamp, equivalent, errors, gain, output};
 use crate::real::{lit, sgn, signed_power};
 use crate::{Error, Measurement, Model, Output, Real, ReferenceValues};
 
@@ -91,55 +90,26 @@ impl<R: Real> SuperTwisting<R> {
     }
 }
 
-impl<R: Real> ControlLaw<R> for SuperTwisting<R> {
-    fn held(&self) -> R {
+impl<R: Real> OneStateLaw<R> for SuperTwisting<R> {
+    fn evaluate(
+        &self,
+        v: R,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, R), Error> {
+        self.law(v, m, r, model)
+    }
+
+    fn v(&self) -> R {
+        self.v
+    }
+
+    fn held_u(&self) -> R {
         self.held
     }
 
-    fn step(
-        &mut self,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-        dt: R,
-    ) -> Result<Output<R>, Error> {
-        crate::error::positive(dt, "dt")?;
-        let (out, v_dot) = self.law(self.v, m, r, model)?;
-        self.v += dt * v_dot;
-        self.held = out.u;
-        Ok(out)
-    }
-
-    fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {
-        Ok(())
-    }
-
-    fn states(&self) -> States<R> {
-        [self.v, R::zero(), R::zero()]
-    }
-
-    fn control(
-        &self,
-        s: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<R, Error> {
-        self.law(s[0], m, r, model).map(|(o, _)| o.u)
-    }
-
-    fn rates(
-        &self,
-        s: &States<R>,
-        m: &Measurement<R>,
-        r: &ReferenceValues<R>,
-        model: &Model<R>,
-    ) -> Result<(Output<R>, States<R>), Error> {
-        let (out, v_dot) = self.law(s[0], m, r, model)?;
-        Ok((out, [v_dot, R::zero(), R::zero()]))
-    }
-
-    fn set_states(&mut self, s: States<R>) {
-        self.v = s[0];
+    fn store(&mut self, v: R, held: R) {
+        (self.v, self.held) = (v, held);
     }
 }
