@@ -23,6 +23,10 @@ pub mod sim;
 pub mod switching;
 pub mod terminal;
 
+/// The nalgebra this crate is built with: its `SVector` and `SMatrix` are the N-channel types
+/// ([`MultiModel`], [`MultiMeasurement`]), so users and bindings name them from here.
+pub use nalgebra;
+
 pub use adaptation::{Adaptation, DriftGuard};
 pub use config::{Config, Gains};
 pub use control_law::ControlLaw;
