@@ -68,3 +68,32 @@ pub fn positive(x: f64, name: &'static str) -> PyResult<f64> {
 pub fn non_negative(x: f64, name: &'static str) -> PyResult<f64> {
     if finite(x, name)? >= 0.0 { Ok(x) } else { Err(core_error(dsmc_core::Error::Negative(name))) }
 }
+
+/// `argument` has `got` channels where the controller (or the other arguments) have `expected`.
+pub fn channels_error(argument: &str, expected: usize, got: usize) -> PyErr {
+    PyValueError::new_err(format!("{argument} has {got} channel(s), the controller {expected}"))
+}
+
+/// A channel count the binding is not built for (see `multi::CHANNELS`).
+pub fn unsupported_channels(argument: &str, got: usize) -> PyErr {
+    PyValueError::new_err(format!(
+        "{argument}: {got} channels; dsmc supports {} channels",
+        crate::multi::CHANNELS
+    ))
+}
+
+/// `error`, raised while building channel `channel` of a multi-channel controller, with the
+/// channel named (the type, and the core's message, are kept).
+pub fn in_channel(py: Python<'_>, error: PyErr, channel: usize) -> PyErr {
+    let message = error.value(py).str().map_or_else(|_| "?".to_owned(), |s| s.to_string());
+    let message = format!("{message} (channel {channel})");
+    if error.is_instance_of::<DsmcError>(py) {
+        DsmcError::new_err(message)
+    } else if error.is_instance_of::<PyTypeError>(py) {
+        PyTypeError::new_err(message)
+    } else if error.is_instance_of::<PyValueError>(py) {
+        PyValueError::new_err(message)
+    } else {
+        error
+    }
+}

@@ -5,6 +5,7 @@ mod controller;
 mod convert;
 mod errors;
 mod gains;
+mod multi;
 mod plant;
 mod reference;
 mod simulate;
@@ -20,6 +21,16 @@ mod _dsmc {
     use crate::errors::DsmcError;
     #[pymodule_export]
     use crate::gains::PyGains;
+    #[pymodule_export]
+    use crate::multi::arm::{PyArmDisturbance, PyTwoLinkArm};
+    #[pymodule_export]
+    use crate::multi::controller::{MultiStepOutput, PyMultiController};
+    #[pymodule_export]
+    use crate::multi::model::PyMultiModel;
+    #[pymodule_export]
+    use crate::multi::pendulums::PyDecoupledPendulums;
+    #[pymodule_export]
+    use crate::multi::simulate::{MultiSimulation, simulate_multi};
     #[pymodule_export]
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]

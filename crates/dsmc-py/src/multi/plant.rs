@@ -1,0 +1,173 @@
+//! What a multi-channel step or simulation accepts as the plant: a model as given, the built-in
+//! arm or pendulums, or a plant written in Python (served to the core's [`MultiPlant`] trait).
+
+use std::convert::Infallible;
+
+use dsmc_core::nalgebra::{SMatrix, SVector};
+use dsmc_core::sim::rk4;
+use dsmc_core::{MultiModel, MultiPlant};
+use pyo3::prelude::*;
+
+use super::arm::PyTwoLinkArm;
+use super::convert::{array1, state_array, vector};
+use super::model::PyMultiModel;
+use super::pendulums::PyDecoupledPendulums;
+use super::same;
+use crate::convert::Trap;
+use crate::errors::{channels_error, core_error, finite, positive, type_error};
+use crate::plant::PyInvertedPendulum;
+
+/// What the plant must be, in messages.
+const EXPECTED: &str = "a MultiModel, a TwoLinkArm, a DecoupledPendulums or an object with model(t, x) and \
+                        acceleration(t, x, u) methods";
+
+/// The nominal model a controller step uses at time `t` and state (x1, x2).
+pub fn model_of<const N: usize>(
+    plant: &Bound<'_, PyAny>,
+    t: f64,
+    x1: &SVector<f64, N>,
+    x2: &SVector<f64, N>,
+) -> PyResult<MultiModel<f64, N>> {
+    if let Ok(model) = plant.cast::<PyMultiModel>() {
+        return model.get().inner.get::<N>("plant");
+    }
+    if let Ok(arm) = plant.cast::<PyTwoLinkArm>() {
+        let (Some(q), Some(qd)) = (same(x1), same(x2)) else {
+            return Err(channels_error("plant (a TwoLinkArm)", N, 2));
+        };
+        let model = arm.get().inner.model(t, &q, &qd);
+        return same(&model).ok_or_else(|| channels_error("plant (a TwoLinkArm)", N, 2));
+    }
+    if let Ok(pendulums) = plant.cast::<PyDecoupledPendulums>() {
+        return Ok(pendulums.get().plant::<N>("plant")?.model(t, x1, x2));
+    }
+    call_model::<N>(&method(plant, "model")?, t, x1, x2)
+}
+
+/// The callable attribute `name` of `plant`, or a TypeError saying what `plant` must be (a
+/// scalar InvertedPendulum has the methods, with scalar arguments: it is refused by name).
+fn method<'py>(plant: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    if plant.cast::<PyInvertedPendulum>().is_ok() {
+        let expected = format!(
+            "{EXPECTED} (an InvertedPendulum has 1 channel and scalar arguments: wrap it in DecoupledPendulums)"
+        );
+        return Err(type_error("plant", &expected, plant));
+    }
+    match plant.getattr_opt(name)? {
+        Some(m) if m.is_callable() => Ok(m),
+        _ => Err(type_error("plant", EXPECTED, plant)),
+    }
+}
+
+/// `model(t, x)` with x the (2, N) array (x1, x2), checked to be an N-channel [`PyMultiModel`].
+fn call_model<const N: usize>(
+    model: &Bound<'_, PyAny>,
+    t: f64,
+    x1: &SVector<f64, N>,
+    x2: &SVector<f64, N>,
+) -> PyResult<MultiModel<f64, N>> {
+    let out = model.call1((t, state_array(model.py(), x1, x2)))?;
+    let value = out
+        .cast::<PyMultiModel>()
+        .map_err(|_| type_error("the value of plant.model(t, x)", "a dsmc.MultiModel", &out))?;
+    value.get().inner.get::<N>("the value of plant.model(t, x)")
+}
+
+/// An N-channel plant written in Python, for simulation: `model(t, x)` returns a [`PyMultiModel`]
+/// and `acceleration(t, x, u)` N numbers; x is passed as a (2, N) NumPy array (rows x1, x2), u as
+/// an (N,) array.
+pub struct PyMultiPlant<'py> {
+    model: Bound<'py, PyAny>,
+    acceleration: Bound<'py, PyAny>,
+    /// The first exception a method raised while the core was calling it.
+    pub trap: Trap,
+}
+
+impl<'py> PyMultiPlant<'py> {
+    /// Wraps `plant`, which must have callable `model` and `acceleration` attributes.
+    pub fn new(plant: &Bound<'py, PyAny>) -> PyResult<Self> {
+        Ok(Self {
+            model: method(plant, "model")?,
+            acceleration: method(plant, "acceleration")?,
+            trap: Trap::default(),
+        })
+    }
+
+    /// `plant.acceleration(t, x, u)` as N numbers.
+    fn call_acceleration<const N: usize>(
+        &self,
+        t: f64,
+        x1: &SVector<f64, N>,
+        x2: &SVector<f64, N>,
+        u: &SVector<f64, N>,
+    ) -> PyResult<SVector<f64, N>> {
+        let py = self.acceleration.py();
+        let u = array1(py, u);
+        let out = self.acceleration.call1((t, state_array(py, x1, x2), u))?;
+        vector::<N>(&out, "the value of plant.acceleration(t, x, u)")
+    }
+}
+
+/// The model the core sees after a Python plant failed: it rejects the NaN at once.
+fn nan_model<const N: usize>() -> MultiModel<f64, N> {
+    let nan = SMatrix::<f64, N, N>::repeat(f64::NAN);
+    MultiModel {
+        f: SVector::repeat(f64::NAN),
+        b: nan,
+        df_dx1: nan,
+        df_dx2: nan,
+        df_dt: SVector::repeat(f64::NAN),
+        db_dx1: [nan; N],
+        db_dx2: [nan; N],
+        db_dt: nan,
+    }
+}
+
+impl<const N: usize> MultiPlant<f64, N> for PyMultiPlant<'_> {
+    fn model(&self, t: f64, x1: &SVector<f64, N>, x2: &SVector<f64, N>) -> MultiModel<f64, N> {
+        self.trap.guard(nan_model(), || call_model::<N>(&self.model, t, x1, x2))
+    }
+
+    fn acceleration(
+        &self,
+        t: f64,
+        x1: &SVector<f64, N>,
+        x2: &SVector<f64, N>,
+        u: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        self.trap.guard(SVector::repeat(f64::NAN), || self.call_acceleration(t, x1, x2, u))
+    }
+}
+
+/// The state after one RK4 step of length dt of a built-in plant from (x1, x2) at time t, inputs u
+/// held: the `step` method of the built-in plants. Raises DsmcError for dt <= 0 or a non-finite
+/// t, x, u or result.
+pub fn rk4_step<P: MultiPlant<f64, N>, const N: usize>(
+    plant: &P,
+    (x1, x2): (SVector<f64, N>, SVector<f64, N>),
+    u: &SVector<f64, N>,
+    t: f64,
+    dt: f64,
+) -> PyResult<(SVector<f64, N>, SVector<f64, N>)> {
+    positive(dt, "dt")?;
+    finite(t, "t")?;
+    let all_finite = |v: &SVector<f64, N>, name: &'static str| {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(core_error(dsmc_core::Error::NonFinite(name)))
+        }
+    };
+    all_finite(&x1, "x1")?;
+    all_finite(&x2, "x2")?;
+    all_finite(u, "u")?;
+    let x = SMatrix::<f64, N, 2>::from_columns(&[x1, x2]);
+    let Ok(next) = rk4(t, &x, dt, |t, x: &SMatrix<f64, N, 2>| {
+        let (x1, x2) = (x.column(0).into_owned(), x.column(1).into_owned());
+        Ok::<_, Infallible>(SMatrix::<f64, N, 2>::from_columns(&[x2, plant.acceleration(t, &x1, &x2, u)]))
+    });
+    let (x1, x2) = (next.column(0).into_owned(), next.column(1).into_owned());
+    all_finite(&x1, "x1 after the step")?;
+    all_finite(&x2, "x2 after the step")?;
+    Ok((x1, x2))
+}
