@@ -33,6 +33,19 @@ from dsmc._dsmc import (
 )
 from dsmc.plant import Plant
 
+# N coupled channels (issue 6): the controller, its model, the two-link arm and the simulation.
+from dsmc._dsmc import (
+    ArmDisturbance,
+    DecoupledPendulums,
+    MultiController,
+    MultiModel,
+    MultiSimulation,
+    MultiStepOutput,
+    TwoLinkArm,
+    simulate_multi,
+)
+from dsmc.multi_plant import MultiPlant
+
 __all__ = [
     "Controller",
     "ControllerState",
@@ -47,4 +60,16 @@ __all__ = [
     "StepOutput",
     "__version__",
     "simulate",
+]
+
+__all__ += [
+    "ArmDisturbance",
+    "DecoupledPendulums",
+    "MultiController",
+    "MultiModel",
+    "MultiPlant",
+    "MultiSimulation",
+    "MultiStepOutput",
+    "TwoLinkArm",
+    "simulate_multi",
 ]

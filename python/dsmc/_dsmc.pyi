@@ -448,3 +448,416 @@ def simulate(
     t0: float = 0.0,
 ) -> Simulation:
     """The closed loop in Rust from x0 over `horizon` seconds; the controller advances on success."""
+
+# N coupled channels (issue 6) ------------------------------------------------------------------
+
+from typing import TypeVar  # noqa: E402
+
+from dsmc.multi_plant import MultiPlant  # noqa: E402
+
+_T = TypeVar("_T")
+_F64_2 = npt.NDArray[np.float64]
+_Matrix = Sequence[_Vector] | npt.NDArray[np.floating]
+_State = Sequence[_Vector] | npt.NDArray[np.floating]
+_ChannelReference = Sine | float | _ReferenceFunction
+_References = _ChannelReference | Sequence[_ChannelReference | _Vector] | npt.NDArray[np.floating]
+_PerChannel = _T | Sequence[_T | None] | npt.NDArray[np.floating]
+
+@final
+class MultiModel:
+    """The nominal N-channel model at one (x, t): f, B and their first partial derivatives."""
+
+    def __init__(
+        self,
+        *,
+        f: _Vector,
+        b: _Matrix,
+        df_dx1: _Matrix | None = None,
+        df_dx2: _Matrix | None = None,
+        df_dt: _Vector | None = None,
+        db_dx1: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
+        db_dx2: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
+        db_dt: _Matrix | None = None,
+    ) -> None: ...
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+    @property
+    def f(self) -> _F64:
+        """f(x, t), shape (N,)."""
+    @property
+    def b(self) -> _F64_2:
+        """B(x, t), the input matrix, shape (N, N)."""
+    @property
+    def df_dx1(self) -> _F64_2:
+        """The Jacobian df/dx1, shape (N, N): entry (i, j) is df_i/dx1_j."""
+    @property
+    def df_dx2(self) -> _F64_2:
+        """The Jacobian df/dx2, shape (N, N)."""
+    @property
+    def df_dt(self) -> _F64:
+        """df/dt, shape (N,)."""
+    @property
+    def db_dx1(self) -> _F64:
+        """dB/dx1_k for each k, shape (N, N, N)."""
+    @property
+    def db_dx2(self) -> _F64:
+        """dB/dx2_k for each k, shape (N, N, N)."""
+    @property
+    def db_dt(self) -> _F64_2:
+        """dB/dt, shape (N, N)."""
+    def nominal_acceleration(self, u: _Vector) -> _F64:
+        """The nominal acceleration f + B u (d = 0)."""
+
+@final
+class ArmDisturbance:
+    """The disturbance torque at the arm's joints: a sine per joint, viscous and Coulomb friction."""
+
+    def __init__(
+        self,
+        *,
+        amplitude1: float = 1.0,
+        amplitude2: float = 0.5,
+        frequency1: float = ...,
+        frequency2: float = 1.5,
+        viscous1: float = 0.0,
+        viscous2: float = 0.0,
+        coulomb1: float = 0.0,
+        coulomb2: float = 0.0,
+        coulomb_width: float = 0.01,
+    ) -> None: ...
+    @staticmethod
+    def standard() -> ArmDisturbance:
+        """tau_d = (sin(pi t), 0.5 sin(1.5 t)) N m, friction off."""
+    @staticmethod
+    def none() -> ArmDisturbance:
+        """No disturbance torque and no friction."""
+    @property
+    def amplitude1(self) -> float:
+        """Amplitude of the time-varying torque at the shoulder, N m (standard: 1)."""
+    @property
+    def amplitude2(self) -> float:
+        """Amplitude of the time-varying torque at the elbow, N m (standard: 0.5)."""
+    @property
+    def frequency1(self) -> float:
+        """Angular frequency of the shoulder torque, rad/s (standard: pi)."""
+    @property
+    def frequency2(self) -> float:
+        """Angular frequency of the elbow torque, rad/s (standard: 1.5)."""
+    @property
+    def viscous1(self) -> float:
+        """Viscous friction at the shoulder >= 0, N m s/rad (standard: 0)."""
+    @property
+    def viscous2(self) -> float:
+        """Viscous friction at the elbow >= 0, N m s/rad (standard: 0)."""
+    @property
+    def coulomb1(self) -> float:
+        """Coulomb friction torque at the shoulder >= 0, N m (standard: 0)."""
+    @property
+    def coulomb2(self) -> float:
+        """Coulomb friction torque at the elbow >= 0, N m (standard: 0)."""
+    @property
+    def coulomb_width(self) -> float:
+        """Joint rate over which the Coulomb torque rises through zero, rad/s (standard: 0.01)."""
+    def torque(self, t: float, q_dot: _Vector) -> _F64:
+        """tau_d(t, q') at time t and joint rates q_dot, N m."""
+
+@final
+class TwoLinkArm:
+    """The planar two-link arm M(q) q'' + C(q, q') q' + g(q) = tau + tau_d: x1 = q, x2 = q', u = tau."""
+
+    def __init__(
+        self,
+        *,
+        mass1: float = 1.0,
+        length1: float = 1.0,
+        com1: float | None = None,
+        inertia1: float | None = None,
+        mass2: float = 1.0,
+        length2: float = 1.0,
+        com2: float | None = None,
+        inertia2: float | None = None,
+        gravity: float = 9.81,
+        disturbance: ArmDisturbance | None = None,
+    ) -> None: ...
+    @staticmethod
+    def standard() -> TwoLinkArm:
+        """Two uniform 1 kg, 1 m rods, g = 9.81 m/s^2 and ArmDisturbance.standard()."""
+    @property
+    def channels(self) -> int:
+        """The number of channels: 2 (shoulder, elbow)."""
+    @property
+    def mass1(self) -> float:
+        """Mass of link 1 (shoulder to elbow), kg."""
+    @property
+    def length1(self) -> float:
+        """Length of link 1, joint to joint, m."""
+    @property
+    def com1(self) -> float:
+        """Distance from the shoulder to link 1's centre of mass, m."""
+    @property
+    def inertia1(self) -> float:
+        """Moment of inertia of link 1 about its centre of mass, kg m^2."""
+    @property
+    def mass2(self) -> float:
+        """Mass of link 2 (elbow to tip), kg."""
+    @property
+    def length2(self) -> float:
+        """Length of link 2, m."""
+    @property
+    def com2(self) -> float:
+        """Distance from the elbow to link 2's centre of mass, m."""
+    @property
+    def inertia2(self) -> float:
+        """Moment of inertia of link 2 about its centre of mass, kg m^2."""
+    @property
+    def gravity(self) -> float:
+        """Gravity g, m/s^2."""
+    @property
+    def disturbance(self) -> ArmDisturbance:
+        """The disturbance torque added to the true acceleration."""
+    @property
+    def min_determinant(self) -> float:
+        """The minimum of det M(q) over q, kg^2 m^4."""
+    def model(self, t: float, x: _State) -> MultiModel:
+        """The nominal model at time t and state x = (q, q'): f = -M^-1 (C q' + g), B = M^-1, partials."""
+    def acceleration(self, t: float, x: _State, u: _Vector) -> _F64:
+        """The true joint accelerations q'' = M^-1 (tau + tau_d - C q' - g)."""
+    def step(self, x: _State, u: _Vector, t: float, dt: float) -> _F64_2:
+        """The state (rows q, q') after one RK4 step of length dt from x at time t, torques u held."""
+    def mass_matrix(self, q: _Vector) -> _F64_2:
+        """The mass matrix M(q), kg m^2."""
+    def coriolis_matrix(self, q: _Vector, q_dot: _Vector) -> _F64_2:
+        """The Coriolis and centrifugal matrix C(q, q') (Christoffel form)."""
+    def gravity_torque(self, q: _Vector) -> _F64:
+        """The gravity torque g(q), N m."""
+    def energy(self, q: _Vector, q_dot: _Vector) -> float:
+        """The total energy q'^T M(q) q' / 2 + V(q), J."""
+
+@final
+class DecoupledPendulums:
+    """N inverted pendulums side by side as one N-channel plant (B diagonal, no coupling)."""
+
+    def __init__(self, pendulums: Sequence[InvertedPendulum]) -> None: ...
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+    @property
+    def pendulums(self) -> list[InvertedPendulum]:
+        """The pendulums, channel i the i-th."""
+    def model(self, t: float, x: _State) -> MultiModel:
+        """The nominal model at time t and state x = (x1, x2), shape (2, N)."""
+    def acceleration(self, t: float, x: _State, u: _Vector) -> _F64:
+        """The true accelerations x2' = f + B u + d."""
+    def step(self, x: _State, u: _Vector, t: float, dt: float) -> _F64_2:
+        """The state (rows x1, x2) after one RK4 step of length dt from x at time t, u held."""
+    def __len__(self) -> int: ...
+
+@final
+class MultiStepOutput:
+    """Everything one N-channel step computed: each field an (N,) array; [i] is channel i's StepOutput."""
+
+    @property
+    def u(self) -> _F64:
+        """The controls to hold until the next step: u(t + dt)."""
+    @property
+    def u_dot(self) -> _F64:
+        """u' as integrated."""
+    @property
+    def u_dot_equivalent(self) -> _F64:
+        """Part of u' that cancels the nominal dynamics."""
+    @property
+    def u_dot_reaching(self) -> _F64:
+        """Part of u' from the reaching laws."""
+    @property
+    def u_dot_switching(self) -> _F64:
+        """Part of u' from the switching terms."""
+    @property
+    def e(self) -> _F64:
+        """Tracking errors e = x1 - x1d."""
+    @property
+    def e_dot(self) -> _F64:
+        """Tracking error rates e' = x2 - x1d'."""
+    @property
+    def acceleration(self) -> _F64:
+        """The accelerations x2' used."""
+    @property
+    def l(self) -> _F64:  # noqa: E743
+        """The terminal functions l_i(t) (eq. 7)."""
+    @property
+    def l_dot(self) -> _F64:
+        """l_i'(t)."""
+    @property
+    def l_ddot(self) -> _F64:
+        """l_i''(t)."""
+    @property
+    def l_dddot(self) -> _F64:
+        """l_i'''(t)."""
+    @property
+    def s(self) -> _F64:
+        """Dynamic sliding surfaces s_i (eq. 4)."""
+    @property
+    def s_dot(self) -> _F64:
+        """Their derivatives s_i' (eq. 16)."""
+    @property
+    def sigma(self) -> _F64:
+        """PID sliding manifolds sigma_i (eq. 11)."""
+    @property
+    def chi_hat(self) -> _F64:
+        """The switching gains used, before this step's update."""
+    @property
+    def chi_hat_dot(self) -> _F64:
+        """chi^_i' = psi_i |sigma_i| (eq. 22, less any dead zone, leakage or bound)."""
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]:
+        """True where the output limit holds u."""
+    def as_dict(self) -> dict[str, npt.NDArray[np.generic]]:
+        """The fields as a dict {name: (N,) array}."""
+    def __len__(self) -> int: ...
+    def __getitem__(self, i: int) -> StepOutput: ...
+
+class MultiController:
+    """The adaptive PID dynamic sliding mode controller for N coupled channels (N = 1, 2 or 3)."""
+
+    def __init__(
+        self,
+        gains: _PerChannel[Gains] | None = None,
+        *,
+        channels: int | None = None,
+        terminal_time: _PerChannel[float] | None = None,
+        switching: _PerChannel[Literal["saturation", "sign"]] | None = None,
+        phi: _PerChannel[float] | None = None,
+        psi: _PerChannel[float] | None = None,
+        chi_hat0: _PerChannel[float] | None = None,
+        chi: _PerChannel[float] | None = None,
+        dead_zone: _PerChannel[float] | None = None,
+        leakage: _PerChannel[float] | None = None,
+        chi_hat_max: _PerChannel[float] | None = None,
+        u0: _PerChannel[float] | None = None,
+        output_limit: _PerChannel[float] | None = None,
+        min_input_gain: _PerChannel[float] | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        x: _State,
+        reference: _References,
+        plant: MultiModel | TwoLinkArm | DecoupledPendulums | MultiPlant,
+        dt: float,
+        acceleration: _Vector | None = None,
+    ) -> MultiStepOutput:
+        """One sample: the law at (t, x) with one LU solve with B, then u, int(s), chi^ over dt."""
+    def reset(self) -> None:
+        """Back to the initial state; the next step fixes new terminal functions."""
+    def copy(self) -> MultiController:
+        """An independent copy, state included."""
+    def channel(self, i: int) -> Controller:
+        """A scalar Controller with channel i's settings, in its initial state."""
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+    @property
+    def state(self) -> list[ControllerState]:
+        """Each channel's integrated states (u, int(s), chi^)."""
+    @property
+    def u(self) -> _F64:
+        """The controls u held now, shape (N,)."""
+    @property
+    def integral_s(self) -> _F64:
+        """The integrals of s in each sigma (eq. 11), shape (N,)."""
+    @property
+    def chi_hat(self) -> _F64:
+        """The switching gains now, shape (N,)."""
+    @property
+    def t0(self) -> float | None:
+        """The time of the first step; None before it."""
+    @property
+    def gains(self) -> list[Gains]:
+        """Each channel's gains."""
+    @property
+    def terminal_time(self) -> list[float]:
+        """Each channel's terminal time T, s (eq. 7)."""
+    @property
+    def min_input_gain(self) -> float:
+        """The threshold on B's LU pivots: the largest of the channels' min_input_gain."""
+
+@final
+class MultiSimulation:
+    """The recorded signals of an N-channel simulation: (n, N) NumPy arrays, one column per channel."""
+
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+    @property
+    def t(self) -> _F64:
+        """Time, s, shape (n,)."""
+    @property
+    def x1(self) -> _F64_2:
+        """Positions x1, shape (n, N)."""
+    @property
+    def x2(self) -> _F64_2:
+        """Velocities x2, shape (n, N)."""
+    @property
+    def u(self) -> _F64_2:
+        """The controls (continuous: u(t); sampled: the values held over [t, t + dt])."""
+    @property
+    def u_dot(self) -> _F64_2:
+        """u'."""
+    @property
+    def u_dot_equivalent(self) -> _F64_2:
+        """Part of u' that cancels the nominal dynamics."""
+    @property
+    def u_dot_reaching(self) -> _F64_2:
+        """Part of u' from the reaching laws."""
+    @property
+    def u_dot_switching(self) -> _F64_2:
+        """Part of u' from the switching terms."""
+    @property
+    def e(self) -> _F64_2:
+        """Tracking errors e = x1 - x1d."""
+    @property
+    def e_dot(self) -> _F64_2:
+        """Tracking error rates e' = x2 - x1d'."""
+    @property
+    def acceleration(self) -> _F64_2:
+        """The accelerations x2' the controller used."""
+    @property
+    def s(self) -> _F64_2:
+        """Dynamic sliding surfaces s (eq. 4)."""
+    @property
+    def s_dot(self) -> _F64_2:
+        """s' (eq. 16)."""
+    @property
+    def sigma(self) -> _F64_2:
+        """PID sliding manifolds sigma (eq. 11)."""
+    @property
+    def chi_hat(self) -> _F64_2:
+        """The switching gains chi^."""
+    @property
+    def chi_hat_dot(self) -> _F64_2:
+        """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]:
+        """True where the output limit held u, shape (n, N)."""
+    @property
+    def reference(self) -> _F64:
+        """The references (x1d, x1d', x1d'', x1d'''), shape (n, N, 4)."""
+    @property
+    def terminal(self) -> _F64:
+        """The terminal functions (l, l', l'', l'''), shape (n, N, 4)."""
+    def __len__(self) -> int: ...
+
+def simulate_multi(
+    controller: MultiController,
+    plant: TwoLinkArm | DecoupledPendulums | MultiPlant,
+    reference: _References,
+    x0: _State,
+    *,
+    horizon: float,
+    dt: float,
+    mode: Literal["continuous", "sampled"] = "continuous",
+    acceleration: Literal["measured", "nominal"] = "measured",
+    plant_substeps: int | None = None,
+    t0: float = 0.0,
+) -> MultiSimulation:
+    """The N-channel closed loop in Rust from x0 = (x1, x2); the controller advances on success."""
