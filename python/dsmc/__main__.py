@@ -8,6 +8,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from dsmc.arm_cli import add_arm_command, arm_command
 from dsmc.paper import PaperSettings, run, summarize
 
 __all__ = ["main"]
@@ -98,6 +99,7 @@ def _parser() -> argparse.ArgumentParser:
         help="initial switching gain chi^(0) (not given in the paper)",
     )
     paper.add_argument("--dpi", type=int, default=150, help="resolution of the PNG files")
+    add_arm_command(commands, _HelpFormatter)  # arm (N = 2 channels)
     return parser
 
 
@@ -138,6 +140,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "paper":
             _paper(args)
+        elif args.command == "arm":
+            arm_command(args)
     except ValueError as error:  # DsmcError from the core, or settings that do not go together
         print(f"python -m dsmc {args.command}: {error}", file=sys.stderr)
         return 1
