@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import json
+import re
+import subprocess
+import sys
 
 import pytest
 
+from conftest import REPO
 from dsmc.arm_plotting import ARM_FIGURES
 from test_cli import cli, png_size
 
@@ -90,3 +94,15 @@ def test_a_short_horizon_gives_null_errors(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["max_abs_error_after_T"] is None and summary["rms_error_after_T"] is None
     assert summary["samples"] == 1501 and summary["max_abs_tau"][0] > 0.0
+
+
+def test_readme_arm_section_runs_as_shown():
+    readme = (REPO / "README.md").read_text()
+    section = readme.split("## N channels: a two-link arm\n", 1)[1].split("\n## ", 1)[0]
+    assert ".venv/bin/python -m dsmc arm --out arm" in section
+    (block,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    result = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, check=True, timeout=120)
+    (line,) = result.stdout.splitlines()
+    assert line.startswith("max |e| for t >= 10 s (rad): [")
+    shoulder, elbow = (float(v) for v in line.split("[", 1)[1].rstrip("]").split())
+    assert 0.0 < shoulder < 8.3e-3 and 0.0 < elbow < 1.8e-2  # the bounds of test_arm.py
