@@ -46,6 +46,9 @@ from dsmc._dsmc import (
 )
 from dsmc.multi_plant import MultiPlant
 
+# Baselines and measurement noise (issue 5).
+from dsmc._dsmc import MeasurementNoise, Pid, Smc, SuperTwisting
+
 __all__ = [
     "Controller",
     "ControllerState",
@@ -73,3 +76,5 @@ __all__ += [
     "TwoLinkArm",
     "simulate_multi",
 ]
+
+__all__ += ["MeasurementNoise", "Pid", "Smc", "SuperTwisting"]

@@ -435,7 +435,7 @@ class Simulation:
     def __len__(self) -> int: ...
 
 def simulate(
-    controller: Controller,
+    controller: Controller | Smc | SuperTwisting | Pid,
     plant: InvertedPendulum | Plant,
     reference: _Reference,
     x0: _Vector,
@@ -446,6 +446,7 @@ def simulate(
     acceleration: Literal["measured", "nominal"] = "measured",
     plant_substeps: int | None = None,
     t0: float = 0.0,
+    noise: MeasurementNoise | None = None,
 ) -> Simulation:
     """The closed loop in Rust from x0 over `horizon` seconds; the controller advances on success."""
 
@@ -861,3 +862,158 @@ def simulate_multi(
     t0: float = 0.0,
 ) -> MultiSimulation:
     """The N-channel closed loop in Rust from x0 = (x1, x2); the controller advances on success."""
+
+# Baselines, measurement noise, metrics and parallel sweeps (issue 5) --------------------------
+
+class Smc:
+    """Conventional sliding mode control on s = c e + e', with sgn or a boundary layer."""
+
+    def __init__(
+        self,
+        *,
+        c: float | None = None,
+        k: float | None = None,
+        switching: Literal["sign", "saturation"] = "sign",
+        phi: float | None = None,
+        output_limit: float | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        dt: float,
+        acceleration: float | None = None,
+    ) -> StepOutput:
+        """One sample at (t, x): the law, held until the next call."""
+    def reset(self) -> None:
+        """Back to the initial state (u held = 0)."""
+    def copy(self) -> Smc:
+        """An independent copy, state included."""
+    @property
+    def c(self) -> float:
+        """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
+    @property
+    def k(self) -> float:
+        """Switching gain k > 0 (default 2)."""
+    @property
+    def switching(self) -> Literal["sign", "saturation"]:
+        """"sign" or "saturation"."""
+    @property
+    def phi(self) -> float | None:
+        """The boundary-layer thickness phi (default 0.05), or None for sign switching."""
+    @property
+    def output_limit(self) -> float | None:
+        """The bound on |u|, or None."""
+    @property
+    def u(self) -> float:
+        """The control held now."""
+
+class SuperTwisting:
+    """The super-twisting algorithm on s = c e + e'; v' = -alpha sgn(s)."""
+
+    def __init__(
+        self,
+        *,
+        c: float | None = None,
+        lambda_: float | None = None,
+        alpha: float | None = None,
+        output_limit: float | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        dt: float,
+        acceleration: float | None = None,
+    ) -> StepOutput:
+        """One sample at (t, x); v integrated over dt."""
+    def reset(self) -> None:
+        """Back to the initial state (v = 0)."""
+    def copy(self) -> SuperTwisting:
+        """An independent copy, state included."""
+    @property
+    def c(self) -> float:
+        """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
+    @property
+    def lambda_(self) -> float:
+        """lambda > 0 of -lambda |s|^(1/2) sgn(s) (default 2.6)."""
+    @property
+    def alpha(self) -> float:
+        """alpha > 0 of v' = -alpha sgn(s) (default 3.3)."""
+    @property
+    def output_limit(self) -> float | None:
+        """The bound on |u|, or None."""
+    @property
+    def v(self) -> float:
+        """The integral term v."""
+    @property
+    def u(self) -> float:
+        """The control held now."""
+
+class Pid:
+    """PID on the tracking error with output limit and conditional-integration anti-windup."""
+
+    def __init__(
+        self,
+        *,
+        kp: float | None = None,
+        ki: float | None = None,
+        kd: float | None = None,
+        output_limit: float | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        dt: float,
+        acceleration: float | None = None,
+    ) -> StepOutput:
+        """One sample at (t, x); e integrated over dt unless the anti-windup holds it."""
+    def reset(self) -> None:
+        """Back to the initial state (integral 0, u held = 0)."""
+    def copy(self) -> Pid:
+        """An independent copy, state included."""
+    @property
+    def kp(self) -> float:
+        """Proportional gain kp > 0 (default 62)."""
+    @property
+    def ki(self) -> float:
+        """Integral gain ki >= 0 (default 85.4)."""
+    @property
+    def kd(self) -> float:
+        """Derivative gain kd >= 0 (default 10.25)."""
+    @property
+    def output_limit(self) -> float | None:
+        """The bound on |u|, or None."""
+    @property
+    def integral(self) -> float:
+        """The integral of e."""
+    @property
+    def u(self) -> float:
+        """The control held now."""
+
+@final
+class MeasurementNoise:
+    """Seeded Gaussian white noise on what the controller measures (sampled mode only)."""
+
+    def __init__(self, *, x1: float = 0.0, x2: float = 0.0, acceleration: float = 0.0, seed: int = 0) -> None: ...
+    @property
+    def x1(self) -> float:
+        """Standard deviation of the noise on x1, >= 0."""
+    @property
+    def x2(self) -> float:
+        """Standard deviation of the noise on x2, >= 0."""
+    @property
+    def acceleration(self) -> float:
+        """Standard deviation of the noise on the measured acceleration, >= 0."""
+    @property
+    def seed(self) -> int:
+        """Seed of the generator."""
+    def with_seed(self, seed: int) -> MeasurementNoise:
+        """The same levels with another seed."""

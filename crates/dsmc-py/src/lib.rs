@@ -1,11 +1,14 @@
 //! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
+mod baselines;
 mod controller;
 mod convert;
 mod errors;
 mod gains;
+mod laws;
 mod multi;
+mod noise;
 mod plant;
 mod reference;
 mod simulate;
@@ -15,6 +18,8 @@ mod simulate;
 mod _dsmc {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
     use crate::controller::{ControllerState, PyController, StepOutput};
     #[pymodule_export]
@@ -31,6 +36,8 @@ mod _dsmc {
     use crate::multi::pendulums::PyDecoupledPendulums;
     #[pymodule_export]
     use crate::multi::simulate::{MultiSimulation, simulate_multi};
+    #[pymodule_export]
+    use crate::noise::PyMeasurementNoise;
     #[pymodule_export]
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]

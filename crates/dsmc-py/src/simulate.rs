@@ -1,14 +1,13 @@
 //! The whole closed loop in Rust, recorded into columns that become NumPy arrays without a copy.
 
-use dsmc_core::{
-    AccelerationSource, Controller, InvertedPendulum, Mode, Plant, Reference, Sample, SimConfig, SimError,
-};
+use dsmc_core::{AccelerationSource, InvertedPendulum, Mode, Plant, Reference, Sample, SimConfig, SimError};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::controller::PyController;
 use crate::errors::{choice_error, conflict_error, core_error, finite, internal_error, simulation_error};
+use crate::laws::{Law, Loop};
+use crate::noise::PyMeasurementNoise;
 use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 
@@ -171,55 +170,26 @@ impl Columns {
 /// One run of the core's simulator on a copy of the controller: the copy (advanced on success)
 /// and the recorded columns.
 fn run<P: Plant<f64>, F: Reference<f64>>(
-    mut controller: Controller<f64>,
+    mut controller: Loop,
     plant: &P,
     reference: &F,
     x0: [f64; 2],
     config: &SimConfig<f64>,
-) -> (Result<Controller<f64>, SimError<f64>>, Columns) {
+) -> (Result<Law, SimError<f64>>, Columns) {
     let mut columns = Columns::with_capacity(config.steps + 1);
     let result = dsmc_core::simulate(&mut controller, plant, reference, x0, config, |p| columns.push(p));
-    (result.map(|_| controller), columns)
+    (result.map(|_| controller.law()), columns)
 }
 
-/// What `simulate` accepts as the plant.
-enum PlantArg<'py> {
-    /// The built-in pendulum: evaluated in Rust, no Python involved.
-    Pendulum(InvertedPendulum<f64>),
-    /// A plant written in Python.
-    Python(PyPlant<'py>),
-}
-
-/// Runs the closed loop of `controller` on `plant` from state `x0`, tracking `reference`, from
-/// t0 over `horizon` seconds in steps of `dt`, and returns every signal as NumPy arrays.
-///
-/// `plant`: an InvertedPendulum (the loop then runs without the GIL) or a Python object with
-/// model(t, x) -> Model and acceleration(t, x, u) -> float. `reference`: a Sine, a number or a
-/// callable t -> (x1d, x1d', x1d'', x1d'''). `mode`: "continuous" (controller and plant
-/// integrated together by RK4, the paper's setting) or "sampled" (Controller.step every dt, the
-/// plant by `plant_substeps` RK4 steps per sample, u held). `acceleration`: "measured" (the
-/// plant's true x2', disturbance included) or "nominal" (f + b u).
-///
-/// The controller continues from its state (a fresh one starts its terminal function at t0) and
-/// holds the final state afterwards. On an error (DsmcError, or the exception a Python plant
-/// or reference raised) it is left exactly as it was.
-#[pyfunction]
-#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode="continuous", acceleration="measured", plant_substeps=None, t0=0.0))]
-#[allow(clippy::too_many_arguments)]
-pub fn simulate(
-    py: Python<'_>,
-    controller: &Bound<'_, PyController>,
-    plant: &Bound<'_, PyAny>,
-    reference: &Bound<'_, PyAny>,
-    x0: &Bound<'_, PyAny>,
+/// The simulation settings as the core takes them, from the keywords of `simulate` and `sweep`.
+pub fn sim_config(
     horizon: f64,
     dt: f64,
     mode: &str,
     acceleration: &str,
     plant_substeps: Option<u32>,
     t0: f64,
-) -> PyResult<Simulation> {
-    let x0 = state(x0, "x0")?;
+) -> PyResult<SimConfig<f64>> {
     let mode = match (mode, plant_substeps) {
         ("continuous", None) => Mode::Continuous,
         ("continuous", Some(_)) => {
@@ -237,7 +207,64 @@ pub fn simulate(
     };
     let mut config = SimConfig::over(horizon, dt, mode, source).map_err(core_error)?;
     config.t0 = finite(t0, "t0")?;
-    let start = controller.borrow().inner;
+    Ok(config)
+}
+
+/// Rejects measurement noise in continuous mode, before anything runs.
+pub fn check_noise(config: &SimConfig<f64>, noise: Option<&PyMeasurementNoise>) -> PyResult<()> {
+    match (config.mode, noise) {
+        (Mode::Continuous, Some(_)) => Err(core_error(dsmc_core::Error::NeedsSampledMode)),
+        _ => Ok(()),
+    }
+}
+
+/// What `simulate` accepts as the plant.
+enum PlantArg<'py> {
+    /// The built-in pendulum: evaluated in Rust, no Python involved.
+    Pendulum(InvertedPendulum<f64>),
+    /// A plant written in Python.
+    Python(PyPlant<'py>),
+}
+
+/// Runs the closed loop of `controller` on `plant` from state `x0`, tracking `reference`, from
+/// t0 over `horizon` seconds in steps of `dt`, and returns every signal as NumPy arrays.
+///
+/// `controller`: a Controller or one of the baselines (Smc, SuperTwisting, Pid).
+/// `plant`: an InvertedPendulum (the loop then runs without the GIL) or a Python object with
+/// model(t, x) -> Model and acceleration(t, x, u) -> float. `reference`: a Sine, a number or a
+/// callable t -> (x1d, x1d', x1d'', x1d'''). `mode`: "continuous" (controller and plant
+/// integrated together by RK4, the paper's setting) or "sampled" (Controller.step every dt, the
+/// plant by `plant_substeps` RK4 steps per sample, u held). `acceleration`: "measured" (the
+/// plant's true x2', disturbance included) or "nominal" (f + b u). `noise`: a MeasurementNoise
+/// (sampled mode only), seeded Gaussian noise on what the controller measures; the recorded
+/// `x` stays the true state, `e` and `e_dot` are the noisy errors the controller used.
+///
+/// The controller continues from its state (a fresh one starts its terminal function at t0) and
+/// holds the final state afterwards. On an error (DsmcError, or the exception a Python plant
+/// or reference raised) it is left exactly as it was.
+#[pyfunction]
+#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode="continuous", acceleration="measured", plant_substeps=None, t0=0.0, noise=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    py: Python<'_>,
+    controller: &Bound<'_, PyAny>,
+    plant: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    x0: &Bound<'_, PyAny>,
+    horizon: f64,
+    dt: f64,
+    mode: &str,
+    acceleration: &str,
+    plant_substeps: Option<u32>,
+    t0: f64,
+    noise: Option<PyRef<'_, PyMeasurementNoise>>,
+) -> PyResult<Simulation> {
+    let law = Law::of(controller, "controller")?;
+    let x0 = state(x0, "x0")?;
+    let config = sim_config(horizon, dt, mode, acceleration, plant_substeps, t0)?;
+    let noise = noise.as_deref();
+    check_noise(&config, noise)?;
+    let start = Loop::new(law, noise, noise.map_or(0, |n| n.seed())).map_err(core_error)?;
 
     let plant = match plant.cast::<PyInvertedPendulum>() {
         Ok(pendulum) => PlantArg::Pendulum(pendulum.get().inner),
@@ -264,6 +291,6 @@ pub fn simulate(
     {
         return Err(error);
     }
-    controller.borrow_mut().inner = result.map_err(simulation_error)?;
+    result.map_err(simulation_error)?.store(controller);
     columns.into_simulation(py)
 }

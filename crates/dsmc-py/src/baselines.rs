@@ -1,0 +1,376 @@
+//! The controllers a user would otherwise pick (the core's `baselines`), with the same step and
+//! simulate paths as the paper's: conventional SMC, super-twisting and PID.
+
+use dsmc_core::baselines::{Pid, PidGains, Smc, SmcGains, SuperTwisting, SuperTwistingGains};
+use dsmc_core::{ControlLaw, Measurement, Switching};
+use pyo3::prelude::*;
+
+use crate::controller::StepOutput;
+use crate::errors::{choice_error, conflict_error, core_error};
+use crate::plant::{model_of, state};
+use crate::reference::step_reference;
+
+/// The boundary layer of the saturation variant when none is given: the paper's Phi (Section 4).
+const DEFAULT_PHI: f64 = 0.05;
+
+/// One sample of `law` at time t and measured state x, as `Controller.step` takes them.
+fn step_law(
+    law: &mut impl ControlLaw<f64>,
+    t: f64,
+    x: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    plant: &Bound<'_, PyAny>,
+    dt: f64,
+    acceleration: Option<f64>,
+) -> PyResult<StepOutput> {
+    let [x1, x2] = state(x, "x")?;
+    let reference = step_reference(reference, t)?;
+    let model = model_of(plant, t, [x1, x2])?;
+    let m = Measurement { t, x1, x2, acceleration };
+    law.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
+}
+
+/// `Some(limit)` formatted for a repr, or None.
+fn optional(x: Option<f64>) -> String {
+    x.map_or_else(|| "None".to_owned(), |x| format!("{x:?}"))
+}
+
+/// Conventional sliding mode control: s = c e + e', u = b^-1 (x1d'' - f - c e' - k sw(s)).
+///
+/// Smc(*, c=5/0.6, k=2.0, switching="sign", phi=None, output_limit=None).
+///
+/// `switching` is "sign" (sw = sgn: u itself switches, and chatters at the sampling rate) or
+/// "saturation" (sw(s) = sat(s / phi), a boundary layer of thickness phi, default 0.05 rad/s).
+/// The defaults are a fair tuning for the paper's pendulum: c = g1 / g2, the paper's error
+/// dynamics on s = 0, and k = 2 > max |d| ~ 0.3 + 0.2 + 0.1 |u| for |u| up to 10 N (a gain
+/// that needs a bound on d: the assumption the paper's adaptive law removes). An omitted gain
+/// takes its default. Used with `simulate` like a Controller; in the recorded signals `s` and
+/// `sigma` are both s = c e + e', `chi_hat` is k, and the paper's u' terms are 0. Raises
+/// DsmcError unless c, k, phi and output_limit are > 0, TypeError for phi with "sign".
+#[pyclass(name = "Smc", module = "dsmc")]
+pub struct PySmc {
+    pub inner: Smc<f64>,
+    initial: Smc<f64>,
+    output_limit: Option<f64>,
+}
+
+#[pymethods]
+impl PySmc {
+    #[new]
+    #[pyo3(signature = (*, c=None, k=None, switching="sign", phi=None, output_limit=None))]
+    fn new(
+        c: Option<f64>,
+        k: Option<f64>,
+        switching: &str,
+        phi: Option<f64>,
+        output_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let switching = match (switching, phi) {
+            ("sign", None) => Switching::Sign,
+            ("sign", Some(_)) => return Err(conflict_error("phi applies only to switching=\"saturation\"")),
+            ("saturation", phi) => Switching::Saturation { phi: phi.unwrap_or(DEFAULT_PHI) },
+            (other, _) => return Err(choice_error("switching", "\"sign\", \"saturation\"", other)),
+        };
+        let default = SmcGains::paper_like(switching);
+        let gains = SmcGains { c: c.unwrap_or(default.c), k: k.unwrap_or(default.k), switching };
+        let inner = Smc::new(gains, output_limit).map_err(core_error)?;
+        Ok(Self { inner, initial: inner, output_limit })
+    }
+
+    /// One sample at time t and measured state x = (x1, x2): the law, held until the next call.
+    /// Arguments as for Controller.step (`acceleration` is not used by this law). On any error
+    /// the controller is left as it was.
+    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None))]
+    fn step(
+        &mut self,
+        t: f64,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        plant: &Bound<'_, PyAny>,
+        dt: f64,
+        acceleration: Option<f64>,
+    ) -> PyResult<StepOutput> {
+        step_law(&mut self.inner, t, x, reference, plant, dt, acceleration)
+    }
+
+    /// Back to the initial state (u held = 0).
+    fn reset(&mut self) {
+        self.inner = self.initial;
+    }
+
+    /// An independent copy, state included.
+    fn copy(&self) -> Self {
+        Self { inner: self.inner, initial: self.initial, output_limit: self.output_limit }
+    }
+
+    /// Slope c > 0 of s = c e + e'.
+    #[getter]
+    fn c(&self) -> f64 {
+        self.inner.gains().c
+    }
+
+    /// Switching gain k > 0.
+    #[getter]
+    fn k(&self) -> f64 {
+        self.inner.gains().k
+    }
+
+    /// "sign" or "saturation".
+    #[getter]
+    fn switching(&self) -> &'static str {
+        match self.inner.gains().switching {
+            Switching::Sign => "sign",
+            Switching::Saturation { .. } => "saturation",
+        }
+    }
+
+    /// The boundary-layer thickness phi, or None for sign switching.
+    #[getter]
+    fn phi(&self) -> Option<f64> {
+        match self.inner.gains().switching {
+            Switching::Sign => None,
+            Switching::Saturation { phi } => Some(phi),
+        }
+    }
+
+    /// The bound on |u|, or None.
+    #[getter]
+    fn output_limit(&self) -> Option<f64> {
+        self.output_limit
+    }
+
+    /// The control held now (0 before the first step).
+    #[getter]
+    fn u(&self) -> f64 {
+        self.inner.held()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Smc(c={:?}, k={:?}, switching='{}', phi={}, output_limit={}, u={:?})",
+            self.c(),
+            self.k(),
+            self.switching(),
+            optional(self.phi()),
+            optional(self.output_limit),
+            self.u()
+        )
+    }
+}
+
+/// The super-twisting algorithm (Levant's second-order sliding mode) on s = c e + e':
+/// u = b^-1 (x1d'' - f - c e' - lambda |s|^(1/2) sgn(s) + v), v' = -alpha sgn(s).
+///
+/// SuperTwisting(*, c=5/0.6, lambda_=2.6, alpha=3.3, output_limit=None).
+///
+/// u is continuous: the discontinuity sits in v'. The defaults follow Levant's rule for
+/// |d'| <= L ~ 3 along the paper's run: lambda = 1.5 sqrt(L), alpha = 1.1 L; c = g1 / g2 as for
+/// Smc. An omitted gain takes its default. In the recorded signals `s` and `sigma` are s and
+/// `chi_hat` is alpha. Raises DsmcError unless c, lambda_, alpha and output_limit are > 0.
+#[pyclass(name = "SuperTwisting", module = "dsmc")]
+pub struct PySuperTwisting {
+    pub inner: SuperTwisting<f64>,
+    initial: SuperTwisting<f64>,
+    output_limit: Option<f64>,
+}
+
+#[pymethods]
+impl PySuperTwisting {
+    #[new]
+    #[pyo3(signature = (*, c=None, lambda_=None, alpha=None, output_limit=None))]
+    fn new(
+        c: Option<f64>,
+        lambda_: Option<f64>,
+        alpha: Option<f64>,
+        output_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let default = SuperTwistingGains::paper_like();
+        let gains = SuperTwistingGains {
+            c: c.unwrap_or(default.c),
+            lambda: lambda_.unwrap_or(default.lambda),
+            alpha: alpha.unwrap_or(default.alpha),
+        };
+        let inner = SuperTwisting::new(gains, output_limit).map_err(core_error)?;
+        Ok(Self { inner, initial: inner, output_limit })
+    }
+
+    /// One sample at time t and measured state x = (x1, x2), as Controller.step; integrates v
+    /// over dt (explicit Euler). On any error the controller is left as it was.
+    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None))]
+    fn step(
+        &mut self,
+        t: f64,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        plant: &Bound<'_, PyAny>,
+        dt: f64,
+        acceleration: Option<f64>,
+    ) -> PyResult<StepOutput> {
+        step_law(&mut self.inner, t, x, reference, plant, dt, acceleration)
+    }
+
+    /// Back to the initial state (v = 0).
+    fn reset(&mut self) {
+        self.inner = self.initial;
+    }
+
+    /// An independent copy, state included.
+    fn copy(&self) -> Self {
+        Self { inner: self.inner, initial: self.initial, output_limit: self.output_limit }
+    }
+
+    /// Slope c > 0 of s = c e + e'.
+    #[getter]
+    fn c(&self) -> f64 {
+        self.inner.gains().c
+    }
+
+    /// lambda > 0 of the term -lambda |s|^(1/2) sgn(s) (`lambda` is a Python keyword).
+    #[getter]
+    fn lambda_(&self) -> f64 {
+        self.inner.gains().lambda
+    }
+
+    /// alpha > 0 of v' = -alpha sgn(s).
+    #[getter]
+    fn alpha(&self) -> f64 {
+        self.inner.gains().alpha
+    }
+
+    /// The bound on |u|, or None.
+    #[getter]
+    fn output_limit(&self) -> Option<f64> {
+        self.output_limit
+    }
+
+    /// The integral term v.
+    #[getter]
+    fn v(&self) -> f64 {
+        self.inner.v()
+    }
+
+    /// The control held now (0 before the first step).
+    #[getter]
+    fn u(&self) -> f64 {
+        self.inner.held()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SuperTwisting(c={:?}, lambda_={:?}, alpha={:?}, output_limit={}, v={:?}, u={:?})",
+            self.c(),
+            self.lambda_(),
+            self.alpha(),
+            optional(self.output_limit),
+            self.v(),
+            self.u()
+        )
+    }
+}
+
+/// A PID on the tracking error, u = -(kp e + ki int(e) + kd e'), with |u| <= output_limit and
+/// conditional-integration anti-windup (the integrator holds while u sits at the limit and e
+/// would push it further).
+///
+/// Pid(*, kp=62.0, ki=85.4, kd=10.25, output_limit=None).
+///
+/// The defaults place the three poles of the pendulum linearised upright (x2' = 15.78 x1 +
+/// 1.463 u) at -5 rad/s, near the paper's surface dynamics. It uses no model (b > 0 near the
+/// operating point is assumed). In the recorded signals `s` and `sigma` are e and `chi_hat` is
+/// ki. Raises DsmcError unless kp > 0, ki >= 0, kd >= 0 and output_limit > 0.
+#[pyclass(name = "Pid", module = "dsmc")]
+pub struct PyPid {
+    pub inner: Pid<f64>,
+    initial: Pid<f64>,
+    output_limit: Option<f64>,
+}
+
+#[pymethods]
+impl PyPid {
+    #[new]
+    #[pyo3(signature = (*, kp=None, ki=None, kd=None, output_limit=None))]
+    fn new(kp: Option<f64>, ki: Option<f64>, kd: Option<f64>, output_limit: Option<f64>) -> PyResult<Self> {
+        let default = PidGains::paper_like();
+        let gains = PidGains {
+            kp: kp.unwrap_or(default.kp),
+            ki: ki.unwrap_or(default.ki),
+            kd: kd.unwrap_or(default.kd),
+        };
+        let inner = Pid::new(gains, output_limit).map_err(core_error)?;
+        Ok(Self { inner, initial: inner, output_limit })
+    }
+
+    /// One sample at time t and measured state x = (x1, x2), as Controller.step; integrates e
+    /// over dt (explicit Euler) unless the anti-windup holds it. On any error the controller is
+    /// left as it was.
+    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None))]
+    fn step(
+        &mut self,
+        t: f64,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        plant: &Bound<'_, PyAny>,
+        dt: f64,
+        acceleration: Option<f64>,
+    ) -> PyResult<StepOutput> {
+        step_law(&mut self.inner, t, x, reference, plant, dt, acceleration)
+    }
+
+    /// Back to the initial state (integral 0, u held = 0).
+    fn reset(&mut self) {
+        self.inner = self.initial;
+    }
+
+    /// An independent copy, state included.
+    fn copy(&self) -> Self {
+        Self { inner: self.inner, initial: self.initial, output_limit: self.output_limit }
+    }
+
+    /// Proportional gain kp > 0.
+    #[getter]
+    fn kp(&self) -> f64 {
+        self.inner.gains().kp
+    }
+
+    /// Integral gain ki >= 0.
+    #[getter]
+    fn ki(&self) -> f64 {
+        self.inner.gains().ki
+    }
+
+    /// Derivative gain kd >= 0.
+    #[getter]
+    fn kd(&self) -> f64 {
+        self.inner.gains().kd
+    }
+
+    /// The bound on |u|, or None.
+    #[getter]
+    fn output_limit(&self) -> Option<f64> {
+        self.output_limit
+    }
+
+    /// The integral of e.
+    #[getter]
+    fn integral(&self) -> f64 {
+        self.inner.states()[0]
+    }
+
+    /// The control held now (0 before the first step).
+    #[getter]
+    fn u(&self) -> f64 {
+        self.inner.held()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Pid(kp={:?}, ki={:?}, kd={:?}, output_limit={}, integral={:?}, u={:?})",
+            self.kp(),
+            self.ki(),
+            self.kd(),
+            optional(self.output_limit),
+            self.integral(),
+            self.u()
+        )
+    }
+}
