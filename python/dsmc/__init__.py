@@ -46,8 +46,8 @@ from dsmc._dsmc import (
 )
 from dsmc.multi_plant import MultiPlant
 
-# Baselines and measurement noise (issue 5).
-from dsmc._dsmc import MeasurementNoise, Pid, Smc, SuperTwisting
+# Baselines, measurement noise and metrics (issue 5).
+from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
 
 __all__ = [
     "Controller",
@@ -77,4 +77,4 @@ __all__ += [
     "simulate_multi",
 ]
 
-__all__ += ["MeasurementNoise", "Pid", "Smc", "SuperTwisting"]
+__all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "metrics"]

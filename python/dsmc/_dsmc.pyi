@@ -1017,3 +1017,51 @@ class MeasurementNoise:
         """Seed of the generator."""
     def with_seed(self, seed: int) -> MeasurementNoise:
         """The same levels with another seed."""
+
+@final
+class Metrics:
+    """The metrics of one run; integrals by the trapezoidal rule."""
+
+    @property
+    def iae(self) -> float:
+        """Integral of |e| dt."""
+    @property
+    def ise(self) -> float:
+        """Integral of e^2 dt."""
+    @property
+    def itae(self) -> float:
+        """Integral of t |e| dt."""
+    @property
+    def rms_after(self) -> float:
+        """RMS of e over t >= after."""
+    @property
+    def max_after(self) -> float:
+        """max |e| over t >= after."""
+    @property
+    def settling_time(self) -> float | None:
+        """First sample time from which |e| <= band to the end; None if never."""
+    @property
+    def control_energy(self) -> float:
+        """Integral of u^2 dt."""
+    @property
+    def max_abs_u(self) -> float:
+        """max |u|."""
+    @property
+    def total_variation_u(self) -> float:
+        """Sum of |u[k+1] - u[k]|."""
+    @property
+    def high_frequency_energy_u(self) -> float:
+        """Integral of u_hp^2 dt, u high-passed at cutoff_hz."""
+    def as_dict(self) -> dict[str, float | None]:
+        """The metrics as a dict {name: value}."""
+
+def metrics(
+    t: _Vector,
+    e: _Vector,
+    u: _Vector,
+    *,
+    after: float = 0.0,
+    band: float = 0.01,
+    cutoff_hz: float = 5.0,
+) -> Metrics:
+    """The metrics of a finished run from its samples t, e, u (1-D, one length)."""

@@ -7,6 +7,7 @@ mod convert;
 mod errors;
 mod gains;
 mod laws;
+mod metrics;
 mod multi;
 mod noise;
 mod plant;
@@ -26,6 +27,8 @@ mod _dsmc {
     use crate::errors::DsmcError;
     #[pymodule_export]
     use crate::gains::PyGains;
+    #[pymodule_export]
+    use crate::metrics::{PyMetrics, metrics};
     #[pymodule_export]
     use crate::multi::arm::{PyArmDisturbance, PyTwoLinkArm};
     #[pymodule_export]

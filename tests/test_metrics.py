@@ -1,0 +1,120 @@
+"""dsmc.metrics against values computed by hand on simple signals, and its errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dsmc
+from conftest import X0
+
+
+def grid(t_final, dt):
+    return np.arange(round(t_final / dt) + 1) * dt
+
+
+def test_constant_error_and_a_ramp_of_control():
+    # e = 0.2 and u = t on [0, 2]: IAE = 0.4, ISE = 0.08, ITAE = 0.2 * 2^2 / 2 = 0.4, TV(u) = 2,
+    # max |u| = 2; the trapezoid is exact on these, and on u^2 = t^2 it errs by dt^2 T / 6.
+    t = grid(2.0, 1e-3)
+    m = dsmc.metrics(t, np.full_like(t, 0.2), t, after=1.0)
+    assert m.iae == pytest.approx(0.4, abs=1e-12) and m.ise == pytest.approx(0.08, abs=1e-12)
+    assert m.itae == pytest.approx(0.4, abs=1e-12)
+    assert m.control_energy == pytest.approx(8.0 / 3.0, abs=2.0 * 1e-6 / 6.0 + 1e-12)
+    assert m.total_variation_u == pytest.approx(2.0, abs=1e-12) and m.max_abs_u == 2.0
+    assert m.rms_after == pytest.approx(0.2, abs=1e-13) and m.max_after == 0.2
+    assert m.settling_time is None  # 0.2 never enters the default band of 0.01
+
+
+def test_after_counts_only_the_late_samples():
+    # e = 1 before t = 1, then 0.1: max and RMS after 1 s see only 0.1.
+    t = grid(2.0, 0.01)
+    e = np.where(t < 1.0 - 1e-9, 1.0, 0.1)
+    m = dsmc.metrics(t, e, np.zeros_like(t), after=1.0)
+    assert m.max_after == 0.1 and m.rms_after == pytest.approx(0.1, rel=1e-14)
+    assert dsmc.metrics(t, e, np.zeros_like(t), after=0.0).max_after == 1.0
+
+
+def test_settling_time_is_the_entry_into_the_band_for_good():
+    # e = exp(-t) enters |e| <= band at t = ln(1 / band): the first sample at or after it.
+    t = grid(10.0, 1e-3)
+    e = np.exp(-t)
+    for band in (0.01, 0.1):
+        settle = dsmc.metrics(t, e, e, band=band).settling_time
+        assert math.log(1 / band) <= settle < math.log(1 / band) + 1e-3
+    late = e.copy()
+    late[9000] = 0.5  # an excursion at t = 9 s restarts the clock
+    assert dsmc.metrics(t, late, e).settling_time == pytest.approx(9.001, abs=1e-9)
+
+
+def test_chattering_lives_above_the_cutoff():
+    # u = +-1 alternating every sample at 1 kHz (500 Hz): TV = 2 per sample, and the 5 Hz
+    # high-pass keeps all of its energy (|H|^2 = r^4 / (1 + r^4), r = 100: 1 - 1e-8), while a
+    # 0.5 Hz sine of the same energy keeps r^4 = 1e-4 of it (plus a start-up transient).
+    t = grid(10.0, 1e-3)
+    square = np.where(np.arange(len(t)) % 2 == 0, 1.0, -1.0)
+    m = dsmc.metrics(t, np.zeros_like(t), square)
+    assert m.total_variation_u == pytest.approx(2.0 * (len(t) - 1), rel=1e-15)
+    assert m.control_energy == pytest.approx(10.0, rel=1e-12)
+    # The bilinear filter's gain at Nyquist is exactly 1: the share is 1 but for the first samples.
+    assert m.high_frequency_energy_u == pytest.approx(10.0, rel=2e-3)
+    slow = math.sqrt(2.0) * np.sin(2 * math.pi * 0.5 * t)
+    # The sine starts as a ramp of slope 2 pi f A; its high-passed start (height ~ A f / fc,
+    # decaying at 2 pi fc) adds up to (A f / fc)^2 / (2 pi fc) of energy; 2 % covers the warping.
+    for fc in (5.0, 1.0):  # the cutoff is an argument
+        r4 = (0.5 / fc) ** 4
+        transient = 2.0 * (0.5 / fc) ** 2 / (2 * math.pi * fc) / 10.0
+        share = dsmc.metrics(t, np.zeros_like(t), slow, cutoff_hz=fc).high_frequency_energy_u / 10.0
+        assert abs(share - r4 / (1 + r4)) < 0.02 * r4 / (1 + r4) + transient, (fc, share)
+
+
+def test_metrics_of_a_simulation_match_numpy():
+    controller = dsmc.Controller()
+    sim = dsmc.simulate(controller, dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=5.0, dt=1e-3)
+    e = sim.x[:, 0] - sim.reference[:, 0]
+    m = dsmc.metrics(sim.t, e, sim.u, after=2.0)
+    trapezoid = getattr(np, "trapezoid", None) or np.trapz
+    assert m.iae == pytest.approx(trapezoid(np.abs(e), sim.t), rel=1e-12)
+    assert m.ise == pytest.approx(trapezoid(e**2, sim.t), rel=1e-12)
+    assert m.itae == pytest.approx(trapezoid(sim.t * np.abs(e), sim.t), rel=1e-12)
+    assert m.control_energy == pytest.approx(trapezoid(sim.u**2, sim.t), rel=1e-12)
+    late = sim.t >= 2.0
+    assert m.rms_after == pytest.approx(np.sqrt(np.mean(e[late] ** 2)), rel=1e-12)
+    assert m.max_after == np.max(np.abs(e[late])) and m.max_abs_u == np.max(np.abs(sim.u))
+    assert m.total_variation_u == pytest.approx(np.sum(np.abs(np.diff(sim.u))), rel=1e-12)
+
+
+def test_sequences_and_integer_arrays_are_accepted_and_as_dict_lists_every_field():
+    m = dsmc.metrics([0, 1, 2], [1, 1, 1], np.array([0, 1, 0]))
+    assert m.iae == 2.0 and m.total_variation_u == 2.0
+    d = m.as_dict()
+    assert set(d) == {
+        "iae", "ise", "itae", "rms_after", "max_after", "settling_time", "control_energy", "max_abs_u",
+        "total_variation_u", "high_frequency_energy_u",
+    }
+    assert d["settling_time"] is None and d["iae"] == 2.0
+    assert m == dsmc.metrics([0, 1, 2], [1, 1, 1], [0, 1, 0])
+
+
+BAD = {
+    "lengths differ": (dict(e=[0.0, 0.0]), dsmc.DsmcError, "t, e and u must have the same length"),
+    "NaN in e": (dict(e=[0.0, math.nan, 0.0]), dsmc.DsmcError, "e is not finite"),
+    "t not increasing": (dict(t=[0.0, 1.0, 1.0]), dsmc.DsmcError, "time step must be > 0"),
+    "negative band": (dict(band=-0.1), dsmc.DsmcError, "band must be >= 0"),
+    "zero cutoff": (dict(cutoff_hz=0.0), dsmc.DsmcError, "cutoff_hz must be > 0"),
+    "NaN after": (dict(after=math.nan), dsmc.DsmcError, "after is not finite"),
+    "2-D t": (dict(t=np.zeros((3, 1))), ValueError, "t must be 1-D"),
+    "strings in u": (dict(u=["a", "b", "c"]), TypeError, "u must be a 1-D array or sequence of numbers"),
+    "a number for e": (dict(e=1.0), TypeError, "e must be"),
+}
+
+
+@pytest.mark.parametrize("case", BAD)
+def test_bad_input_raises_naming_the_culprit(case):
+    change, exception, message = BAD[case]
+    args = dict(t=[0.0, 1.0, 2.0], e=[0.0, 0.0, 0.0], u=[0.0, 0.0, 0.0])
+    args.update(change)
+    with pytest.raises(exception, match=message):
+        dsmc.metrics(**args)
