@@ -46,8 +46,8 @@ from dsmc._dsmc import (
 )
 from dsmc.multi_plant import MultiPlant
 
-# Baselines, measurement noise and metrics (issue 5).
-from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
+# Baselines, measurement noise, metrics and parallel sweeps (issue 5).
+from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, Sweep, metrics, sweep
 
 __all__ = [
     "Controller",
@@ -77,4 +77,4 @@ __all__ += [
     "simulate_multi",
 ]
 
-__all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "metrics"]
+__all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "Sweep", "metrics", "sweep"]

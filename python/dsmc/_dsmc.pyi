@@ -1065,3 +1065,68 @@ def metrics(
     cutoff_hz: float = 5.0,
 ) -> Metrics:
     """The metrics of a finished run from its samples t, e, u (1-D, one length)."""
+
+@final
+class Sweep:
+    """The metrics of every run of `sweep`, arrays of shape (controllers, plants)."""
+
+    @property
+    def iae(self) -> _F64:
+        """Integral of |e| dt."""
+    @property
+    def ise(self) -> _F64:
+        """Integral of e^2 dt."""
+    @property
+    def itae(self) -> _F64:
+        """Integral of t |e| dt."""
+    @property
+    def rms_after(self) -> _F64:
+        """RMS of e over t >= after."""
+    @property
+    def max_after(self) -> _F64:
+        """max |e| over t >= after."""
+    @property
+    def settling_time(self) -> _F64:
+        """Settling time, s; NaN where the run ended outside the band."""
+    @property
+    def control_energy(self) -> _F64:
+        """Integral of u^2 dt."""
+    @property
+    def max_abs_u(self) -> _F64:
+        """max |u|."""
+    @property
+    def total_variation_u(self) -> _F64:
+        """Total variation of u."""
+    @property
+    def high_frequency_energy_u(self) -> _F64:
+        """Energy of u above the cutoff."""
+    @property
+    def final_chi_hat(self) -> _F64:
+        """The switching gain at the end."""
+    @property
+    def completed(self) -> npt.NDArray[np.bool_]:
+        """True where the run reached the horizon."""
+    @property
+    def errors(self) -> list[list[str | None]]:
+        """Why each run stopped, None where it completed; a list per controller."""
+
+def sweep(
+    controllers: Sequence[Controller | Smc | SuperTwisting | Pid],
+    plants: Sequence[InvertedPendulum],
+    reference: Sine | float,
+    x0: _Vector,
+    *,
+    horizon: float,
+    dt: float,
+    model: InvertedPendulum | None = None,
+    mode: Literal["continuous", "sampled"] = "continuous",
+    acceleration: Literal["measured", "nominal"] = "measured",
+    plant_substeps: int | None = None,
+    noise: MeasurementNoise | None = None,
+    after: float = 0.0,
+    band: float = 0.01,
+    cutoff_hz: float = 5.0,
+    threads: int | None = None,
+    progress: Callable[[int, int], object] | None = None,
+) -> Sweep:
+    """Every controller on every plant, in parallel in Rust without the GIL; metrics per run."""

@@ -13,6 +13,7 @@ mod noise;
 mod plant;
 mod reference;
 mod simulate;
+mod studies;
 
 /// The compiled core of the dsmc package (import from `dsmc`, not from here).
 #[pyo3::pymodule]
@@ -47,6 +48,8 @@ mod _dsmc {
     use crate::reference::PySine;
     #[pymodule_export]
     use crate::simulate::{Simulation, simulate};
+    #[pymodule_export]
+    use crate::studies::{Sweep, sweep};
 
     /// The package version, from Cargo.
     #[pymodule_init]
