@@ -15,6 +15,11 @@ True
 Step by step (what firmware runs once per sample): ``Controller.step``. Whole runs in Rust, with
 the results as NumPy arrays: ``simulate``. Figures: ``dsmc.plotting`` (needs the ``plot`` extra).
 Every error from the core raises ``DsmcError``, a ``ValueError``.
+
+Beyond the paper: the baselines ``Smc``, ``SuperTwisting`` and ``Pid`` run through the same
+``simulate``; ``MeasurementNoise`` feeds any controller a noisy state; ``metrics`` scores a run
+(tracking, control effort, chattering); ``sweep`` runs many controllers on many plants in
+parallel. ``python -m dsmc compare`` and ``python -m dsmc robustness`` are the studies built on them.
 """
 
 from dsmc._dsmc import (

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from dsmc.arm_cli import add_arm_command, arm_command
 from dsmc.paper import PaperSettings, run, summarize
+from dsmc.studies_cli import add_commands as add_study_commands
 
 __all__ = ["main"]
 
@@ -100,6 +101,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--dpi", type=int, default=150, help="resolution of the PNG files")
     add_arm_command(commands, _HelpFormatter)  # arm (N = 2 channels)
+    add_study_commands(commands, _HelpFormatter)  # compare, robustness
     return parser
 
 
@@ -142,6 +144,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             _paper(args)
         elif args.command == "arm":
             arm_command(args)
+        elif args.command in ("compare", "robustness"):
+            args.handler(args)
     except ValueError as error:  # DsmcError from the core, or settings that do not go together
         print(f"python -m dsmc {args.command}: {error}", file=sys.stderr)
         return 1
