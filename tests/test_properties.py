@@ -84,21 +84,32 @@ def test_step_agrees_with_the_independent_law(pair, x0, r0, m0, t1, x1, r1, m1, 
     args = (*x1, a, state.u, state.integral_s, state.chi_hat, r1, terminal(t1), model_tuple(m1))
     braces, gain, s, _, sigma = law.terms(*args)
     bound_braces, _, bound_s, _, bound_sigma = law.terms(*args, bound=True)
-    assert abs(out.s - s) <= 1e-12 * bound_s
-    assert abs(out.sigma - sigma) <= 1e-12 * bound_sigma
+    # The reference's LU-solved quintic errs relative to its coefficients' scale, not to |l|, which
+    # can be ~0 (e.g. at tau = 0 with e0 = e0' = 0): add that scale, carried through s and sigma.
+    T = controller.terminal_time
+    scale = abs(first.e) + abs(first.e_dot) * T + abs(first.acceleration - r0[2]) * T * T
+    l_scale_s = law.g1 * scale + law.g2 * scale / T
+    l_scale_sigma = law.kp * l_scale_s + law.kd * (law.g1 * scale / T + law.g2 * scale / T**2)
+    assert abs(out.s - s) <= 1e-12 * (bound_s + l_scale_s)
+    assert abs(out.sigma - sigma) <= 1e-12 * (bound_sigma + l_scale_sigma)
     u_dot = -sum(braces) / gain
     if out.saturated:
         assert out.u_dot == 0.0 and out.chi_hat_dot == 0.0
     else:
-        assert abs(out.u_dot - u_dot) <= 1e-12 * sum(bound_braces) / abs(gain)
+        l_scale_braces = (
+            law.kp * (law.g1 * scale / T + law.g2 * scale / T**2)
+            + law.ki * l_scale_s
+            + law.kd * (law.g1 * scale / T**2 + law.g2 * scale / T**3)
+        )
+        assert abs(out.u_dot - u_dot) <= 1e-12 * (sum(bound_braces) + l_scale_braces) / abs(gain)
         assert out.chi_hat_dot == law.psi * abs(out.sigma)
 
 
 @settings(max_examples=300, deadline=None)
 @given(controllers(), states, references, models(), st.lists(st.tuples(states, references, models(), dts), max_size=5))
 def test_step_integrates_by_explicit_euler_within_the_limit(pair, x0, r0, m0, later):
-    """After each step: u = clamp(u + dt u'), int(s) += dt s, chi^ += dt chi^' (the same float
-    operations, so exactly), |u| within the output limit, chi^ never decreasing."""
+    """After each step: u = clamp(u + dt u'), int(s) += dt s (held while saturated), chi^ += dt chi^'
+    (the same float operations, so exactly), |u| within the output limit, chi^ never decreasing."""
     controller, _ = pair
     steps = [(x0, r0, m0, 1e-3), *later]
     for k, (x, r, model, dt) in enumerate(steps):
@@ -110,7 +121,8 @@ def test_step_integrates_by_explicit_euler_within_the_limit(pair, x0, r0, m0, la
             u = min(max(u, -controller.output_limit), controller.output_limit)
             assert abs(after.u) <= controller.output_limit
         assert after.u == u == out.u
-        assert after.integral_s == before.integral_s + dt * out.s
+        # Anti-windup: int(s) is held, like u' and chi^', while the output limit holds u.
+        assert after.integral_s == before.integral_s + (0.0 if out.saturated else dt * out.s)
         assert after.chi_hat == before.chi_hat + dt * out.chi_hat_dot >= before.chi_hat
         assert out.chi_hat == before.chi_hat
         parts = (out.u_dot_equivalent, out.u_dot_reaching, out.u_dot_switching)
