@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from conftest import REPO
 from dsmc import robustness
 from dsmc.compare import CONTROLLERS, SCENARIOS
 
@@ -106,3 +108,20 @@ def test_study_commands_reject_bad_settings(tmp_path):
     result = cli("compare", "--out", str(tmp_path), "--dt", "-1", check=False)
     assert result.returncode == 1 and "dt must be > 0" in result.stderr
     assert not (tmp_path / "comparison.json").exists()
+
+
+def test_readme_section_runs_and_shows_its_figure():
+    readme = (REPO / "README.md").read_text()
+    section = readme.split("## Beyond the paper: baselines, chattering, robustness\n", 1)[1].split("\n## ", 1)[0]
+    assert "python -m dsmc compare --out" in section and "python -m dsmc robustness --out" in section
+    figure = section.split("](", 1)[1].split(")", 1)[0]
+    assert (REPO / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (block,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    lines = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, check=True,
+                           timeout=120).stdout.splitlines()
+    assert [line.split()[0] for line in lines[:4]] == ["Controller", "Smc", "SuperTwisting", "Pid"]
+    tv = {line.split()[0]: float(line.rsplit("TV(u)", 1)[1].split()[0]) for line in lines[:4]}
+    # Under noise the paper's integrated u varies least, sgn switching most.
+    assert tv["Controller"] < tv["Pid"] < tv["SuperTwisting"] < tv["Smc"]
+    worst = json.loads(lines[4].split(":", 1)[1])
+    assert len(worst) == 2 and len(worst[0]) == 3 and max(worst[1]) < 0.01
