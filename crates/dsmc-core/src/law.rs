@@ -76,7 +76,7 @@ impl<R: Real> Output<R> {
 /// derivatives from the model's partials and the acceleration used.
 ///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
-/// `powf` (a `sqrt` for eta = 1/2), five divisions; no allocation.
+/// `powf` (a `sqrt` for eta = 1/2), three divisions (four inside the boundary layer); no allocation.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate<R: Real>(
     config: &Config<R>,
@@ -104,7 +104,9 @@ pub fn evaluate<R: Real>(
         chi_hat: state.chi_hat,
     };
     let terms = channel_terms(config, terminal.eval(tau), &inputs);
-    let parts = [terms.equivalent, terms.reaching, terms.switching].map(|w| -w / model.b);
+    // One division by b; the N-channel solve multiplies by its pivots' reciprocals the same way.
+    let inv_b = R::one() / model.b;
+    let parts = [terms.equivalent, terms.reaching, terms.switching].map(|w| -w * inv_b);
     let out = channel_output(config, u, acceleration, &inputs, &terms, parts);
     check_output(&out)?;
     Ok(out)

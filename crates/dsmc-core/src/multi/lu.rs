@@ -1,7 +1,8 @@
 //! LU factorisation with partial pivoting of a small static matrix, for the solve with B.
 //!
 //! Written out rather than nalgebra's `lu()`, whose const-generic bounds (`DimMin`, `ToTypenum`)
-//! would leak into every generic signature; for N = 1 it reduces to one division, exactly the scalar law's.
+//! would leak into every generic signature; for N = 1 it reduces to one multiplication by 1 / b, exactly
+//! the scalar law's.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -11,12 +12,15 @@ use crate::Real;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Lu<R: nalgebra::Scalar, const N: usize> {
     factors: SMatrix<R, N, N>,
+    /// 1 / U_ii: the solve multiplies by them (as the scalar law multiplies by 1 / b).
+    inverse_pivots: SVector<R, N>,
     /// Row i of P A is row `rows[i]` of A.
     rows: [usize; N],
 }
 
 impl<R: Real, const N: usize> Lu<R, N> {
-    /// Factorises `a`; `None` when a whole pivot column is zero. Cost: about 2 N^3 / 3 flops.
+    /// Factorises `a`; `None` when a whole pivot column is zero. Cost: about 2 N^3 / 3 flops and
+    /// N (N + 1) / 2 divisions.
     pub(crate) fn new(a: &SMatrix<R, N, N>) -> Option<Self> {
         let mut f = *a;
         let mut rows: [usize; N] = core::array::from_fn(|i| i);
@@ -37,7 +41,8 @@ impl<R: Real, const N: usize> Lu<R, N> {
                 }
             }
         }
-        Some(Self { factors: f, rows })
+        let inverse_pivots = SVector::from_fn(|i, _| R::one() / f[(i, i)]);
+        Some(Self { factors: f, rows, inverse_pivots })
     }
 
     /// The smallest and largest |U_ii|.
@@ -48,7 +53,7 @@ impl<R: Real, const N: usize> Lu<R, N> {
         })
     }
 
-    /// x with A x = b. Cost: about 2 N^2 flops, N divisions.
+    /// x with A x = b. Cost: about 2 N^2 flops.
     pub(crate) fn solve(&self, b: &SVector<R, N>) -> SVector<R, N> {
         let f = &self.factors;
         let mut x = SVector::<R, N>::from_fn(|i, _| b[self.rows[i]]);
@@ -63,7 +68,7 @@ impl<R: Real, const N: usize> Lu<R, N> {
                 let update = f[(i, j)] * x[j];
                 x[i] -= update;
             }
-            x[i] /= f[(i, i)];
+            x[i] *= self.inverse_pivots[i];
         }
         x
     }

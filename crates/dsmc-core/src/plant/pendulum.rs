@@ -46,7 +46,13 @@ impl<R: Real> Disturbance<R> {
     /// d(x1, t, u). Cost: three transcendental calls.
     #[inline]
     pub fn eval(&self, t: R, x1: R, u: R) -> R {
-        self.state_amp * x1.cos()
+        self.eval_with_cos(t, x1.cos(), u)
+    }
+
+    /// d given cos(x1), for callers that have it already. Cost: two transcendental calls.
+    #[inline]
+    fn eval_with_cos(&self, t: R, cos_x1: R, u: R) -> R {
+        self.state_amp * cos_x1
             + self.time_amp * (self.time_freq * t).cos()
             + self.input_amp * (self.input_freq * t).sin() * u
     }
@@ -109,9 +115,15 @@ impl<R: Real> Plant<R> for InvertedPendulum<R> {
         }
     }
 
-    /// f + b u + d(x, t, u).
+    /// f + b u + d(x, t, u), sharing one sin_cos of x1 between the model and d (the simulator's
+    /// hot path: four calls per RK4 step). Cost: one sin_cos, two more transcendental calls, one division.
     #[inline]
     fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R {
-        self.model(t, x1, x2).nominal_acceleration(u) + self.disturbance.eval(t, x1, u)
+        let (sin, cos) = x1.sin_cos();
+        let total = self.cart_mass + self.pole_mass;
+        let ml = self.pole_mass * self.half_length;
+        let inv = R::one() / (self.half_length * (lit::<R>(4.0 / 3.0) * total - self.pole_mass * cos * cos));
+        let f = (self.gravity * total * sin - ml * x2 * x2 * sin * cos) * inv;
+        f + (cos * inv) * u + self.disturbance.eval_with_cos(t, cos, u)
     }
 }
