@@ -3,6 +3,7 @@
 
 use std::cell::RefCell;
 
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 
@@ -22,6 +23,17 @@ pub fn numbers<const N: usize>(obj: &Bound<'_, PyAny>, argument: &str, expected:
         count += 1;
         Ok(())
     };
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        // A 1-D float64 array (the usual state in a step loop): read its entries in place, strides
+        // honoured, instead of iterating it into one NumPy scalar per entry (~0.6 us per call).
+        if array.len() != N {
+            return Err(shape_error(argument, expected, array.len()));
+        }
+        for (i, value) in out.iter_mut().enumerate() {
+            *value = array.get_owned([i]).ok_or_else(|| shape_error(argument, expected, i))?;
+        }
+        return Ok(out);
+    }
     if let Ok(tuple) = obj.cast::<PyTuple>() {
         tuple.iter().try_for_each(&mut put)?;
     } else if let Ok(list) = obj.cast::<PyList>() {
