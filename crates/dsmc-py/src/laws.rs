@@ -74,78 +74,69 @@ impl Law {
     }
 }
 
-/// `$body` with `$c` bound to the controller inside `$law`, whichever it is.
-macro_rules! each {
-    ($law:expr, $c:ident => $body:expr) => {
-        match $law {
-            Law::Paper($c) => $body,
-            Law::Smc($c) => $body,
-            Law::SuperTwisting($c) => $body,
-            Law::Pid($c) => $body,
+/// `impl ControlLaw<f64>` for an enum each of whose variants holds a [`ControlLaw`]: every method
+/// forwards to the variant's.
+macro_rules! forward_control_law {
+    ($enum:ident { $($variant:ident),+ }) => {
+        impl ControlLaw<f64> for $enum {
+            fn sense(&mut self, m: &Measurement<f64>) -> Measurement<f64> {
+                match self { $(Self::$variant(c) => c.sense(m)),+ }
+            }
+
+            fn held(&self) -> f64 {
+                match self { $(Self::$variant(c) => c.held()),+ }
+            }
+
+            fn step(
+                &mut self,
+                m: &Measurement<f64>,
+                r: &ReferenceValues<f64>,
+                model: &Model<f64>,
+                dt: f64,
+            ) -> Result<Output<f64>, Error> {
+                match self { $(Self::$variant(c) => c.step(m, r, model, dt)),+ }
+            }
+
+            fn begin(&mut self, m: &Measurement<f64>, r: &ReferenceValues<f64>, model: &Model<f64>) -> Result<(), Error> {
+                match self { $(Self::$variant(c) => c.begin(m, r, model)),+ }
+            }
+
+            fn states(&self) -> States<f64> {
+                match self { $(Self::$variant(c) => c.states()),+ }
+            }
+
+            fn control(
+                &self,
+                s: &States<f64>,
+                m: &Measurement<f64>,
+                r: &ReferenceValues<f64>,
+                model: &Model<f64>,
+            ) -> Result<f64, Error> {
+                match self { $(Self::$variant(c) => c.control(s, m, r, model)),+ }
+            }
+
+            fn rates(
+                &self,
+                s: &States<f64>,
+                m: &Measurement<f64>,
+                r: &ReferenceValues<f64>,
+                model: &Model<f64>,
+            ) -> Result<(Output<f64>, States<f64>), Error> {
+                match self { $(Self::$variant(c) => c.rates(s, m, r, model)),+ }
+            }
+
+            fn project(&self, s: States<f64>) -> States<f64> {
+                match self { $(Self::$variant(c) => c.project(s)),+ }
+            }
+
+            fn set_states(&mut self, s: States<f64>) {
+                match self { $(Self::$variant(c) => c.set_states(s)),+ }
+            }
         }
     };
 }
 
-impl ControlLaw<f64> for Law {
-    fn sense(&mut self, m: &Measurement<f64>) -> Measurement<f64> {
-        each!(self, c => c.sense(m))
-    }
-
-    fn held(&self) -> f64 {
-        each!(self, c => c.held())
-    }
-
-    fn step(
-        &mut self,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-        dt: f64,
-    ) -> Result<Output<f64>, Error> {
-        each!(self, c => c.step(m, r, model, dt))
-    }
-
-    fn begin(
-        &mut self,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<(), Error> {
-        each!(self, c => c.begin(m, r, model))
-    }
-
-    fn states(&self) -> States<f64> {
-        each!(self, c => c.states())
-    }
-
-    fn control(
-        &self,
-        s: &States<f64>,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<f64, Error> {
-        each!(self, c => c.control(s, m, r, model))
-    }
-
-    fn rates(
-        &self,
-        s: &States<f64>,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<(Output<f64>, States<f64>), Error> {
-        each!(self, c => c.rates(s, m, r, model))
-    }
-
-    fn project(&self, s: States<f64>) -> States<f64> {
-        each!(self, c => c.project(s))
-    }
-
-    fn set_states(&mut self, s: States<f64>) {
-        each!(self, c => c.set_states(s))
-    }
-}
+forward_control_law!(Law { Paper, Smc, SuperTwisting, Pid });
 
 /// A [`Law`] as the loop runs it: on the true measurement, or on one with seeded noise added.
 #[derive(Clone, Copy, Debug)]
@@ -174,73 +165,4 @@ impl Loop {
     }
 }
 
-/// `$body` with `$c` bound to the [`ControlLaw`] inside `$lp`.
-macro_rules! either {
-    ($lp:expr, $c:ident => $body:expr) => {
-        match $lp {
-            Loop::Clean($c) => $body,
-            Loop::Noisy($c) => $body,
-        }
-    };
-}
-
-impl ControlLaw<f64> for Loop {
-    fn sense(&mut self, m: &Measurement<f64>) -> Measurement<f64> {
-        either!(self, c => c.sense(m))
-    }
-
-    fn held(&self) -> f64 {
-        either!(self, c => c.held())
-    }
-
-    fn step(
-        &mut self,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-        dt: f64,
-    ) -> Result<Output<f64>, Error> {
-        either!(self, c => c.step(m, r, model, dt))
-    }
-
-    fn begin(
-        &mut self,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<(), Error> {
-        either!(self, c => c.begin(m, r, model))
-    }
-
-    fn states(&self) -> States<f64> {
-        either!(self, c => c.states())
-    }
-
-    fn control(
-        &self,
-        s: &States<f64>,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<f64, Error> {
-        either!(self, c => c.control(s, m, r, model))
-    }
-
-    fn rates(
-        &self,
-        s: &States<f64>,
-        m: &Measurement<f64>,
-        r: &ReferenceValues<f64>,
-        model: &Model<f64>,
-    ) -> Result<(Output<f64>, States<f64>), Error> {
-        either!(self, c => c.rates(s, m, r, model))
-    }
-
-    fn project(&self, s: States<f64>) -> States<f64> {
-        either!(self, c => c.project(s))
-    }
-
-    fn set_states(&mut self, s: States<f64>) {
-        either!(self, c => c.set_states(s))
-    }
-}
+forward_control_law!(Loop { Clean, Noisy });
