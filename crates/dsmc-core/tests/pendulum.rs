@@ -48,3 +48,67 @@ fn sine_reference_derivatives_match_central_differences() {
         assert!(((p.r2 - m.r2) / (2.0 * h) - c.r3).abs() < 1e-8);
     }
 }
+
+/// The pendulum with only `model` and `acceleration`: the simulator's general path.
+struct Opaque(InvertedPendulum<f64>);
+
+impl Plant<f64> for Opaque {
+    fn model(&self, t: f64, x1: f64, x2: f64) -> dsmc_core::Model<f64> {
+        self.0.model(t, x1, x2)
+    }
+
+    fn acceleration(&self, t: f64, x1: f64, x2: f64, u: f64) -> f64 {
+        self.0.acceleration(t, x1, x2, u)
+    }
+}
+
+#[test]
+fn affine_acceleration_is_the_acceleration_bit_for_bit() {
+    let p = InvertedPendulum::<f64>::paper();
+    for &(t, x1, x2) in &[(0.0, 0.5, -1.0), (0.37, -1.3, 2.5), (7.9, 0.0, 0.0), (1e4, 3.0, -40.0)] {
+        let affine = p.affine_acceleration(t, x1, x2).expect("the pendulum is affine in u");
+        let (model, shared) = p.model_and_acceleration(t, x1, x2);
+        assert_eq!(model, p.model(t, x1, x2));
+        assert_eq!(shared, Some(affine));
+        for &u in &[0.0, -7.5, 1e3, 3.1e-9] {
+            assert_eq!(
+                affine.at(u).to_bits(),
+                p.acceleration(t, x1, x2, u).to_bits(),
+                "at {t}, {x1}, {x2}, {u}"
+            );
+        }
+        // Affine in u: the parts are f, b and the disturbance at u = 0 and its slope.
+        assert_eq!(affine.f, model.f);
+        assert_eq!(affine.b, model.b);
+        let d = p.disturbance;
+        assert!((affine.d0 - d.eval(t, x1, 0.0)).abs() <= 1e-15);
+        assert!((affine.d1 - (d.eval(t, x1, 1.0) - d.eval(t, x1, 0.0))).abs() <= 1e-15);
+    }
+}
+
+/// Every sample's (x1, x2, u) and the final state of the paper's loop on `plant`.
+fn sampled_run<P: Plant<f64>>(plant: &P, sim: &dsmc_core::SimConfig<f64>) -> (Vec<[f64; 3]>, [f64; 2]) {
+    let mut controller = dsmc_core::Controller::new(dsmc_core::Config::paper(1.0)).unwrap();
+    let mut log = Vec::new();
+    let end = dsmc_core::simulate(&mut controller, plant, &Sine::paper(), [0.5, -1.0], sim, |s| {
+        log.push([s.x1, s.x2, s.output.u]);
+    })
+    .unwrap();
+    (log, end)
+}
+
+#[test]
+fn sampled_simulation_shares_the_acceleration_without_changing_a_bit() {
+    use dsmc_core::{AccelerationSource, Mode, SimConfig};
+    let cases = [
+        (AccelerationSource::Measured, 1),
+        (AccelerationSource::Nominal, 1),
+        (AccelerationSource::Measured, 3),
+    ];
+    for (source, substeps) in cases {
+        let sim = SimConfig::over(3.0, 1e-3, Mode::Sampled { plant_substeps: substeps }, source).unwrap();
+        let shared = sampled_run(&InvertedPendulum::paper(), &sim);
+        let general = sampled_run(&Opaque(InvertedPendulum::paper()), &sim);
+        assert_eq!(shared, general, "{source:?}, {substeps} substeps");
+    }
+}

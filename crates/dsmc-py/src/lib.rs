@@ -2,6 +2,7 @@
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
 mod baselines;
+mod bench;
 mod config_args;
 mod controller;
 mod convert;
@@ -25,6 +26,8 @@ mod _dsmc {
 
     #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
+    #[pymodule_export]
+    use crate::bench::_core_study_seconds;
     #[pymodule_export]
     use crate::controller::{ControllerState, PyController, StepOutput};
     #[pymodule_export]

@@ -7,7 +7,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use dsmc_core::metrics::{Accumulator, Metrics, MetricsOptions};
-use dsmc_core::{InvertedPendulum, Model, Plant, Reference, ReferenceValues, SimConfig, Sine};
+use dsmc_core::{
+    AffineAcceleration, InvertedPendulum, Model, Plant, Reference, ReferenceValues, SimConfig, Sine,
+};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
@@ -42,6 +44,10 @@ impl Plant<f64> for Mismatched {
 
     fn acceleration(&self, t: f64, x1: f64, x2: f64, u: f64) -> f64 {
         self.actual.acceleration(t, x1, x2, u)
+    }
+
+    fn affine_acceleration(&self, t: f64, x1: f64, x2: f64) -> Option<AffineAcceleration<f64>> {
+        self.actual.affine_acceleration(t, x1, x2)
     }
 }
 

@@ -50,10 +50,52 @@ impl<R: crate::Real> Model<R> {
     }
 }
 
+/// The true acceleration at one (x, t) of a plant affine in its input:
+/// x2' = (f + b u) + (d0 + d1 u), eq. (2) with a disturbance affine in u.
+///
+/// The paper's pendulum is one (d = 0.3 cos x1 + 0.2 cos(pi t) + 0.1 sin(1.5 t) u). A simulator
+/// evaluates it once per instant and applies it to every u it needs there: the held u that an
+/// accelerometer measures, and the new u of RK4's first stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AffineAcceleration<R> {
+    /// f(x, t).
+    pub f: R,
+    /// b(x, t).
+    pub b: R,
+    /// d0 = d(x, t, 0), the disturbance at u = 0.
+    pub d0: R,
+    /// d1 = dd/du, the input-dependent part of the disturbance.
+    pub d1: R,
+}
+
+impl<R: crate::Real> AffineAcceleration<R> {
+    /// (f + b u) + (d0 + d1 u), summed in that order. Cost: two multiplies, three additions.
+    #[inline(always)]
+    pub fn at(&self, u: R) -> R {
+        (self.f + self.b * u) + (self.d0 + self.d1 * u)
+    }
+}
+
 /// A second-order plant as eq. (2) describes it.
 pub trait Plant<R> {
     /// The nominal model f, b and partials at state (x1, x2) and time t.
     fn model(&self, t: R, x1: R, x2: R) -> Model<R>;
     /// The true acceleration x2' = f + b u + d(x, t, u), disturbance included (for simulation).
     fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R;
+
+    /// The true acceleration at (x1, x2, t) as drift + gain u, if the plant is affine in u and
+    /// says so; then `acceleration(t, x1, x2, u)` must equal `.at(u)`. None (the default): the
+    /// simulator calls `acceleration` for each u.
+    fn affine_acceleration(&self, _t: R, _x1: R, _x2: R) -> Option<AffineAcceleration<R>> {
+        None
+    }
+
+    /// `model` and `affine_acceleration` at one (x, t), for plants that share work between them
+    /// (the pendulum's one sin_cos of x1). The default calls both.
+    fn model_and_acceleration(&self, t: R, x1: R, x2: R) -> (Model<R>, Option<AffineAcceleration<R>>)
+    where
+        R: Copy,
+    {
+        (self.model(t, x1, x2), self.affine_acceleration(t, x1, x2))
+    }
 }

@@ -1,7 +1,7 @@
 //! The inverted pendulum of eq. (29) (the cart-pole of Barto, Sutton and Anderson) with the
 //! disturbance of Section 4.
 
-use super::{Model, Plant};
+use super::{AffineAcceleration, Model, Plant};
 use crate::Real;
 use crate::real::lit;
 
@@ -46,15 +46,18 @@ impl<R: Real> Disturbance<R> {
     /// d(x1, t, u). Cost: three transcendental calls.
     #[inline]
     pub fn eval(&self, t: R, x1: R, u: R) -> R {
-        self.eval_with_cos(t, x1.fast_cos(), u)
+        let (d0, d1) = self.affine_with_cos(t, x1.fast_cos());
+        d0 + d1 * u
     }
 
-    /// d given cos(x1), for callers that have it already. Cost: two transcendental calls.
+    /// d as d0 + d1 u given cos(x1), for callers that have it already: d0 = state cos(x1) +
+    /// time cos(time_freq t), d1 = input sin(input_freq t). Cost: two transcendental calls.
     #[inline]
-    fn eval_with_cos(&self, t: R, cos_x1: R, u: R) -> R {
-        self.state_amp * cos_x1
-            + self.time_amp * (self.time_freq * t).fast_cos()
-            + self.input_amp * (self.input_freq * t).fast_sin() * u
+    fn affine_with_cos(&self, t: R, cos_x1: R) -> (R, R) {
+        (
+            self.state_amp * cos_x1 + self.time_amp * (self.time_freq * t).fast_cos(),
+            self.input_amp * (self.input_freq * t).fast_sin(),
+        )
     }
 }
 
@@ -86,12 +89,11 @@ impl<R: Real> InvertedPendulum<R> {
     }
 }
 
-impl<R: Real> Plant<R> for InvertedPendulum<R> {
-    /// f, b of eq. (29) and their analytic partials (df/dt = db/dt = db/dx2 = 0).
-    /// Cost: one sin_cos, one division, about 30 flops.
-    #[inline]
-    fn model(&self, _t: R, x1: R, x2: R) -> Model<R> {
-        let (sin, cos) = x1.fast_sin_cos();
+impl<R: Real> InvertedPendulum<R> {
+    /// f, b of eq. (29) and their analytic partials (df/dt = db/dt = db/dx2 = 0), given sin x1 and
+    /// cos x1. Cost: one division, about 30 flops.
+    #[inline(always)]
+    fn model_at(&self, sin: R, cos: R, x2: R) -> Model<R> {
         let total = self.cart_mass + self.pole_mass;
         let ml = self.pole_mass * self.half_length;
         // D = l_p (4/3 (m_c + m_p) - m_p cos^2 x1), D' = dD/dx1 = 2 m_p l_p sin x1 cos x1.
@@ -115,15 +117,44 @@ impl<R: Real> Plant<R> for InvertedPendulum<R> {
         }
     }
 
-    /// f + b u + d(x, t, u), sharing one sin_cos of x1 between the model and d (the simulator's
-    /// hot path: four calls per RK4 step). Cost: one sin_cos, two more transcendental calls, one division.
+    /// The true acceleration's parts given the model and cos x1. Cost: two transcendental calls.
+    #[inline(always)]
+    fn affine_at(&self, t: R, model: &Model<R>, cos: R) -> AffineAcceleration<R> {
+        let (d0, d1) = self.disturbance.affine_with_cos(t, cos);
+        AffineAcceleration { f: model.f, b: model.b, d0, d1 }
+    }
+}
+
+impl<R: Real> Plant<R> for InvertedPendulum<R> {
+    /// f, b of eq. (29) and their analytic partials (df/dt = db/dt = db/dx2 = 0).
+    /// Cost: one sin_cos, one division, about 30 flops.
+    #[inline]
+    fn model(&self, _t: R, x1: R, x2: R) -> Model<R> {
+        let (sin, cos) = x1.fast_sin_cos();
+        self.model_at(sin, cos, x2)
+    }
+
+    /// f + b u + d(x, t, u), sharing one sin_cos of x1 between f, b and d (the simulator's hot
+    /// path: four calls per RK4 step; the partials it does not use are not computed once inlined).
+    /// Cost: one sin_cos, two more transcendental calls, one division.
     #[inline]
     fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R {
         let (sin, cos) = x1.fast_sin_cos();
-        let total = self.cart_mass + self.pole_mass;
-        let ml = self.pole_mass * self.half_length;
-        let inv = R::one() / (self.half_length * (lit::<R>(4.0 / 3.0) * total - self.pole_mass * cos * cos));
-        let f = (self.gravity * total * sin - ml * x2 * x2 * sin * cos) * inv;
-        f + (cos * inv) * u + self.disturbance.eval_with_cos(t, cos, u)
+        self.affine_at(t, &self.model_at(sin, cos, x2), cos).at(u)
+    }
+
+    /// Cost: as `acceleration`.
+    #[inline]
+    fn affine_acceleration(&self, t: R, x1: R, x2: R) -> Option<AffineAcceleration<R>> {
+        let (sin, cos) = x1.fast_sin_cos();
+        Some(self.affine_at(t, &self.model_at(sin, cos, x2), cos))
+    }
+
+    /// Both from one sin_cos of x1. Cost: one sin_cos, two more transcendental calls, one division.
+    #[inline]
+    fn model_and_acceleration(&self, t: R, x1: R, x2: R) -> (Model<R>, Option<AffineAcceleration<R>>) {
+        let (sin, cos) = x1.fast_sin_cos();
+        let model = self.model_at(sin, cos, x2);
+        (model, Some(self.affine_at(t, &model, cos)))
     }
 }

@@ -207,10 +207,22 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let fail = |error| SimError { step: k, t, error };
         config.check_plant(&x).map_err(fail)?;
         let r = reference.at(t);
+        // The model and the true acceleration at the true state, from one evaluation where the
+        // plant shares work between them; the acceleration serves the measurement (held u) and
+        // RK4's first stage (new u).
+        let (true_model, affine) = plant.model_and_acceleration(t, x[0], x[1]);
+        let accelerate = |u: R| affine.map_or_else(|| plant.acceleration(t, x[0], x[1], u), |a| a.at(u));
+        let measured = Measurement {
+            x1: x[0],
+            x2: x[1],
+            acceleration: matches!(config.acceleration, AccelerationSource::Measured)
+                .then(|| accelerate(controller.held())),
+        };
         // The controller sees its sensors' reading, and evaluates its model there.
-        let seen = controller.sense(&measure(plant, config.acceleration, t, &x, controller.held()));
-        let output =
-            controller.step(&seen, &r, &plant.model(t, seen.x1, seen.x2), config.dt).map_err(fail)?;
+        let seen = controller.sense(&measured);
+        let model =
+            if seen.x1 == x[0] && seen.x2 == x[1] { true_model } else { plant.model(t, seen.x1, seen.x2) };
+        let output = controller.step(&seen, &r, &model, config.dt).map_err(fail)?;
         if !record(&Sample { t, x1: x[0], x2: x[1], reference: r, output }) {
             return Err(fail(Error::Stopped));
         }
@@ -218,10 +230,10 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
             break;
         }
         let u = output.u;
-        for j in 0..plant_substeps {
-            let tj = t + lit::<R>(f64::from(j)) * h;
-            x = rk4(tj, &x, h, |t, x| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]))
-                .map_err(fail)?;
+        let rate = |t: R, x: &[R; 2]| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]);
+        x = rk4_from_k1(t, &x, h, &[x[1], accelerate(u)], rate).map_err(fail)?;
+        for j in 1..plant_substeps {
+            x = rk4(t + lit::<R>(f64::from(j)) * h, &x, h, rate).map_err(fail)?;
         }
     }
     Ok(x)

@@ -29,7 +29,7 @@ impl<R: Real, const M: usize, const N: usize> OdeState<R> for SMatrix<R, M, N> {
 /// One RK4 step of x' = rhs(t, x) from (t, x) over h, given k1 = rhs(t, x) already evaluated
 /// (the continuous simulation records the outputs of that first stage).
 /// Cost: three more `rhs` evaluations and about 10 flops per state element.
-#[inline]
+#[inline(always)]
 pub fn rk4_from_k1<R: Real, X: OdeState<R>, E>(
     t: R,
     x: &X,
@@ -47,7 +47,7 @@ pub fn rk4_from_k1<R: Real, X: OdeState<R>, E>(
 }
 
 /// One RK4 step of x' = rhs(t, x) from (t, x) over h. Cost: four `rhs` evaluations.
-#[inline]
+#[inline(always)]
 pub fn rk4<R: Real, X: OdeState<R>, E>(
     t: R,
     x: &X,
