@@ -10,6 +10,10 @@ The loop: the paper's pendulum (eq. 29) with its disturbance, x(0) = (0.5, -1), 
 held between them), the measured acceleration. Timed in one process, one after the other:
 
 - ``dsmc.simulate(..., mode="sampled")``: the whole loop in Rust, the paper's gains, T = 1 s;
+- dsmc-core's own loop (``benches/benches/study.rs``'s run, nothing recorded), compiled in the
+  extension and timed from here (``dsmc._dsmc._core_study_seconds``): simulate's overhead over it;
+- a plain-Python loop a careful user would write without dsmc: floats and ``math``, the partials by
+  hand, one model evaluation per RK4 stage (checked to reproduce simulate to 1e-9);
 - a Python loop calling ``Controller.step`` and ``InvertedPendulum.step`` every sample (and
   ``InvertedPendulum.acceleration`` for the measured x2'), as the README shows;
 - the plain-NumPy reference of the tests (tests/numpy_reference.py, imported, not copied): its
@@ -26,8 +30,9 @@ tests/test_numpy_reference.py), and every loop tracks (max |e| over t >= 2 s bel
 ``--continuous`` (on by default) two more rows time the continuous mode against the reference's
 own ``closed_loop``, exactly as the tests compare them.
 
-Timing is timeit's: ``timeit.Timer(run).repeat(repeat=n, number=1)`` (garbage collection off
-while timing), n chosen so that each row takes about ``--budget`` seconds, at least
+Timing is timeit's: ``timeit.Timer(run, timer=clock).repeat(repeat=n, number=1)`` (garbage
+collection off while timing), the clock the thread's CPU time (``--clock wall`` for perf_counter:
+on a shared machine the wall clock also counts the time the thread waited for a core), n chosen so that each row takes about ``--budget`` seconds, at least
 ``--min-repeats``; the table gives the median and the interquartile range. ``--profile ROW`` runs
 one row under cProfile instead and prints where its time goes.
 """
@@ -98,6 +103,78 @@ def dsmc_step_loop() -> tuple[list, list]:
         if k < STEPS:
             x = pendulum.step(x, out.u, t, DT)
     return outputs, states
+
+
+def core_loop(mode: str = "sampled") -> None:
+    """The core's own loop (benches/benches/study.rs's run), compiled in the extension and timed
+    from here, so that simulate's overhead is a ratio within one run."""
+    dsmc._dsmc._core_study_seconds(mode, DT, 1)
+
+
+def core_loop_continuous() -> None:
+    core_loop("continuous")
+
+
+# --- plain Python: the loop a user would write by hand --------------------------------------------
+
+
+def plain_python_sampled() -> list[tuple[float, float, float, float]]:
+    """The paper's sampled loop as a careful user writes it without dsmc: floats and `math`, the
+    pendulum's partials by hand, one model evaluation per RK4 stage, the quintic l(t) of the tests'
+    reference (plain floats once fitted). Rows (t, x1, x2, u), u the value held after the sample."""
+    sin, cos, pi, copysign = math.sin, math.cos, math.pi, math.copysign
+    mc, mp, lp, g = _MC, _MP, _LP, _G
+    m, ml = mc + mp, mp * lp
+    kp, ki, kd, g1, g2, gamma, kappa, eta, psi, phi = 4.0, 2.0, 1.0, 5.0, 0.6, 3.0, 15.0, 0.6, 4.5, 0.05
+
+    def acceleration(t, x1, x2, u):
+        s1, c1 = sin(x1), cos(x1)
+        den = lp * (4.0 / 3.0 * m - mp * c1 * c1)
+        return (g * m * s1 - ml * x2 * x2 * s1 * c1 + c1 * u) / den + 0.3 * c1 + 0.2 * cos(pi * t) + 0.1 * sin(1.5 * t) * u
+
+    x1, x2 = X0
+    u = integral_s = chi_hat = 0.0
+    terminal = None
+    rows = []
+    for k in range(SAMPLES):
+        t = k * DT
+        st, ct = sin(t), cos(t)
+        r0, r1, r2, r3 = 0.5 * st, 0.5 * ct, -0.5 * st, -0.5 * ct
+        a = acceleration(t, x1, x2, u)
+        if terminal is None:
+            terminal = ref.Terminal(x1 - r0, x2 - r1, a - r2, T)
+        l0, l1, l2, l3 = terminal(t)
+        s1, c1 = sin(x1), cos(x1)
+        den = lp * (4.0 / 3.0 * m - mp * c1 * c1)
+        dden = 2.0 * ml * s1 * c1
+        f = (g * m * s1 - ml * x2 * x2 * s1 * c1) / den
+        b = c1 / den
+        f_x1 = (g * m * c1 - ml * x2 * x2 * (c1 * c1 - s1 * s1) - f * dden) / den
+        f_x2 = -2.0 * ml * x2 * s1 * c1 / den
+        b_x1 = (-s1 - b * dden) / den
+        e, e1 = x1 - r0, x2 - r1
+        s = g1 * (e - l0) + g2 * (e1 - l1)
+        sigma = kp * s + ki * integral_s + kd * (g1 * (e1 - l1) + g2 * (a - r2 - l2))
+        nominal = f + b * u
+        switch = sigma / phi if abs(sigma) <= phi else copysign(1.0, sigma)
+        braces = (
+            kp * (g1 * (e1 - l1) + g2 * (nominal - r2 - l2))
+            + ki * s
+            + kd * (g1 * (nominal - r2 - l2) + g2 * ((f_x1 * x2 + f_x2 * a) + b_x1 * x2 * u - r3 - l3))
+            + copysign(kappa * abs(sigma) ** eta, sigma)
+            + gamma * sigma
+            + chi_hat * switch
+        )
+        u, integral_s, chi_hat = u - DT * braces / (kd * g2 * b), integral_s + DT * s, chi_hat + DT * psi * abs(sigma)
+        rows.append((t, x1, x2, u))
+        if k < STEPS:
+            h = DT
+            a1, b1 = x2, acceleration(t, x1, x2, u)
+            a2, b2 = x2 + h / 2 * b1, acceleration(t + h / 2, x1 + h / 2 * a1, x2 + h / 2 * b1, u)
+            a3, b3 = x2 + h / 2 * b2, acceleration(t + h / 2, x1 + h / 2 * a2, x2 + h / 2 * b2, u)
+            a4, b4 = x2 + h * b3, acceleration(t + h, x1 + h * a3, x2 + h * b3, u)
+            x1, x2 = x1 + h / 6 * (a1 + 2 * (a2 + a3) + a4), x2 + h / 6 * (b1 + 2 * (b2 + b3) + b4)
+    return rows
 
 
 # --- the tests' plain-NumPy reference ------------------------------------------------------------
@@ -248,6 +325,15 @@ def check(results: dict) -> dict:
     assert gap <= RELATIVE, f"the NumPy reference's sampled loop differs from simulate: {gap:.1e}"
     notes["numpy reference"] = (_max_error_after(rows[:, 0], rows[:, 7]), f"= simulate to {gap:.0e}")
 
+    plain = np.array(results["plain python"])
+    assert len(plain) == len(sim)
+    gap = max(_relative_gap(plain[:, 1], sim.x[:, 0]), _relative_gap(plain[:, 2], sim.x[:, 1]), _relative_gap(plain[:, 3], sim.u))
+    assert gap <= RELATIVE, f"the plain-Python loop differs from simulate: {gap:.1e}"
+    notes["plain python"] = (_max_error_after(plain[:, 0], plain[:, 1] - 0.5 * np.sin(plain[:, 0])), f"= simulate to {gap:.0e}")
+    notes["core loop"] = (None, "the same loop, nothing recorded")
+    if "core loop (continuous)" in results:
+        notes["core loop (continuous)"] = (None, "the same loop, nothing recorded")
+
     _, _, _, PaperPendulum, _ = _opensmc()
     plant, pendulum = PaperPendulum(), dsmc.InvertedPendulum()
     for t, x1, x2, u in [(0.0, 0.5, -1.0, 0.0), (0.7, -0.3, 2.0, 3.0), (8.1, 1.2, -0.4, -6.0)]:
@@ -266,7 +352,7 @@ def check(results: dict) -> dict:
         notes["numpy reference (continuous)"] = (_max_error_after(rows_c["t"], e_c), f"= simulate to {gap:.0e}")
 
     for name, (error, _) in notes.items():
-        assert error < TRACKS, f"{name} does not track: max |e| = {error:.1e} rad over t >= 2 s"
+        assert error is None or error < TRACKS, f"{name} does not track: max |e| = {error:.1e} rad over t >= 2 s"
     return notes
 
 
@@ -274,12 +360,15 @@ def check(results: dict) -> dict:
 
 ROWS = {
     "simulate": ("dsmc.simulate(mode=\"sampled\")", dsmc_simulate),
+    "core loop": ("dsmc-core's own loop (study bench), in the extension", core_loop),
+    "plain python": ("plain-Python loop: floats and math, by hand", plain_python_sampled),
     "step loop": ("Python loop: Controller.step + InvertedPendulum.step", dsmc_step_loop),
     "numpy reference": ("plain-NumPy reference (tests/numpy_reference.py)", numpy_reference_sampled),
     "opensmc": ("opensmc 2.0.0 ClassicalSMC + Saturation, Simulator rk4", opensmc_run),
 }
 CONTINUOUS = {
     "simulate (continuous)": ("dsmc.simulate(mode=\"continuous\")", dsmc_simulate_continuous),
+    "core loop (continuous)": ("dsmc-core's own loop, continuous, in the extension", core_loop_continuous),
     "numpy reference (continuous)": ("numpy_reference.closed_loop (continuous)", numpy_reference_continuous),
 }
 
@@ -316,7 +405,12 @@ def environment() -> list[str]:
     ]
 
 
-def time_rows(rows: dict, budget: float, min_repeats: int, max_repeats: int) -> tuple[dict, dict]:
+#: The clocks --clock chooses from: the calling thread's CPU time (every row runs in that thread;
+#: on a shared machine it leaves out the time the thread waited for a core), or the wall clock.
+CLOCKS = {"cpu": time.thread_time, "wall": time.perf_counter}
+
+
+def time_rows(rows: dict, budget: float, min_repeats: int, max_repeats: int, clock) -> tuple[dict, dict]:
     results, timings = {}, {}
     for key, (_, run) in rows.items():
         gc.collect()
@@ -324,7 +418,7 @@ def time_rows(rows: dict, budget: float, min_repeats: int, max_repeats: int) -> 
         results[key] = run()  # a warm-up, and the result that check() looks at
         once = time.perf_counter() - start
         repeats = min(max_repeats, max(min_repeats, math.ceil(budget / once)))
-        timings[key] = np.array(timeit.Timer(run).repeat(repeat=repeats, number=1))
+        timings[key] = np.array(timeit.Timer(run, timer=clock).repeat(repeat=repeats, number=1))
         print(f"  {key}: {repeats} runs, median {np.median(timings[key]) * 1e3:.2f} ms", file=sys.stderr, flush=True)
     return results, timings
 
@@ -350,9 +444,10 @@ def table(rows: dict, timings: dict, notes: dict, baseline: str) -> list[str]:
         median = float(np.median(ts))
         q1, q3 = np.percentile(ts, [25, 75])
         error, note = notes[key]
+        shown = "" if error is None else f"{error:.1e} rad"
         lines.append(
             f"| {label} | {len(ts)} | {_duration(median)} | ±{(q3 - q1) / 2 / median * 100:.0f} % "
-            f"| {_duration(median / SAMPLES)} | {median / base:,.1f} | {error:.1e} rad | {note} |"
+            f"| {_duration(median / SAMPLES)} | {median / base:,.2f} | {shown} | {note} |"
         )
     return lines
 
@@ -373,6 +468,10 @@ def main() -> None:
     parser.add_argument("--max-repeats", type=int, default=1000, help="most timed runs per row (default 1000)")
     parser.add_argument("--no-continuous", action="store_true", help="skip the continuous-mode rows")
     parser.add_argument("--profile", metavar="ROW", help="profile one row with cProfile instead of timing")
+    parser.add_argument(
+        "--clock", choices=CLOCKS, default="cpu",
+        help="cpu: the thread's CPU time (default; fair on a shared machine), wall: perf_counter",
+    )
     args = parser.parse_args()
     if args.profile:
         profile(args.profile)
@@ -380,12 +479,13 @@ def main() -> None:
 
     header = environment()
     rows = ROWS if args.no_continuous else ROWS | CONTINUOUS
-    results, timings = time_rows(rows, args.budget, args.min_repeats, args.max_repeats)
+    results, timings = time_rows(rows, args.budget, args.min_repeats, args.max_repeats, CLOCKS[args.clock])
     notes = check(results)
     header.append(f"load average {os.getloadavg()[0]:.2f} at the end")
     print("\n".join(header))
     print()
-    print(f"The paper's loop, 10 s sampled at 1 kHz ({SAMPLES:,} samples); median of timeit runs (number=1);")
+    clock = "the thread's CPU time" if args.clock == "cpu" else "wall-clock time"
+    print(f"The paper's loop, 10 s sampled at 1 kHz ({SAMPLES:,} samples); median of timeit runs (number=1), {clock};")
     print("IQR: half the interquartile range over the median.")
     print()
     print("\n".join(table(ROWS, timings, notes, "simulate")))
@@ -400,6 +500,13 @@ def main() -> None:
     for name in ("opensmc", "numpy reference"):
         ratio = median[name] / median["simulate"]
         print(f"target dsmc.simulate >= 300x faster than {name}: {ratio:,.0f}x, {'met' if ratio >= 300 else 'MISSED'}")
+    for name, least in (("plain python", 50), ("opensmc", 200)):
+        ratio = median[name] / median["simulate"]
+        print(f"target dsmc.simulate >= {least}x faster than {name}: {ratio:,.0f}x, {'met' if ratio >= least else 'MISSED'}")
+    for mode in ("", " (continuous)"):
+        if f"core loop{mode}" in median:
+            ratio = median[f"simulate{mode}"] / median[f"core loop{mode}"]
+            print(f"target dsmc.simulate{mode} <= 1.10x the core's own loop: {ratio:.2f}x, {'met' if ratio <= 1.10 else 'MISSED'}")
     per_sample = median["step loop"] / SAMPLES
     verdict = "met" if per_sample < 3e-6 else "MISSED"
     print(f"target Python step loop < 3 µs per sample: {per_sample * 1e6:.2f} µs, {verdict}")
