@@ -360,6 +360,33 @@ class Controller:
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
         first time a step uses it, unless check_model=False. On error nothing changes."""
+    def begin(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        acceleration: float | None = None,
+        *,
+        check_model: bool = True,
+    ) -> None:
+        """Fits the terminal function to the errors at x now, as the first step would, without
+        stepping (a no-op once fitted): the start of continuous-time use through rates."""
+    def rates(
+        self,
+        t: float,
+        x: _Vector,
+        reference: _Reference | _Vector,
+        plant: Model | InvertedPendulum | Plant,
+        states: _Vector,
+        elapsed: float,
+        acceleration: float | None = None,
+        *,
+        check_model: bool = True,
+    ) -> tuple[tuple[float, float, float], StepOutput]:
+        """The continuous-time law: ((u', s, chi^'), outputs) at states (u, int(s), chi^),
+        elapsed seconds after the controller's present state; states projected first, all rates
+        0 while u pushes past the output limit. Changes nothing; needs a fitted controller."""
     def reset(self) -> None:
         """Back to the initial state (u = u0, chi^ = chi^(0)); the next step fits a new terminal function."""
     def retarget(self) -> None:

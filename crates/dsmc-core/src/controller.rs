@@ -176,6 +176,32 @@ impl<R: Real> Controller<R> {
         crate::estimator::step_with(self, estimator, x1, reference, model, dt)
     }
 
+    /// The continuous-time law for an ODE solver: the outputs and the rates (u', int(s)' = s,
+    /// chi^') of the states `states`, `elapsed` seconds after the present state (the terminal
+    /// function is evaluated at tau + `elapsed`, tau its clock now), which is what
+    /// [`crate::simulate`] integrates by RK4 in continuous mode. `states` are first projected into
+    /// their admissible set (u clamped to the output limit, chi^ onto its bound), as continuous
+    /// simulate projects them after each step; the output limit's anti-windup holds u', s and chi^'
+    /// at 0 while u pushes past it. The terminal function must be fitted first
+    /// ([`ControlLaw::begin`] or a step). Errors: not fitted ([`Error::NotStarted`]), `elapsed`
+    /// negative or not finite, a non-finite state, or an error of [`evaluate`].
+    /// Cost: one [`evaluate`].
+    pub fn continuous_rates(
+        &self,
+        states: &State<R>,
+        elapsed: R,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+    ) -> Result<(Output<R>, States<R>), Error> {
+        crate::error::non_negative(elapsed, "elapsed")?;
+        crate::error::finite(states.u, "u")?;
+        crate::error::finite(states.integral_s, "integral_s")?;
+        crate::error::finite(states.chi_hat, "chi_hat")?;
+        let projected = self.project(to_array(states));
+        ControlLaw::rates(self, &projected, Instant { elapsed, segment_start: elapsed }, m, reference, model)
+    }
+
     /// The fit and the state a step at `m` starts from: the present ones, or a new fit with int(s)
     /// restarting at 0 when the next step is to fit.
     fn fitted(

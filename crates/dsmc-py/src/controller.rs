@@ -1,11 +1,14 @@
 //! The controller a Python loop calls once per sample, and what one step returns.
 
-use dsmc_core::{Adaptation, Config, Controller, DriftGuard, Measurement, Output, State, Switching};
+use dsmc_core::{
+    Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, Output, ReferenceValues,
+    State, Switching,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::config_args::{ConfigArgs, KEYWORDS, defaults};
-use crate::convert::{number, optional_number};
+use crate::convert::{number, numbers, optional_number};
 use crate::errors::{conflict_error, core_error};
 use crate::estimator::PyEstimator;
 use crate::gains::PyGains;
@@ -137,6 +140,55 @@ impl PyController {
                 self.inner.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
             }
         }
+    }
+
+    /// Fits the terminal function to the errors at this measurement now, as the first step
+    /// would, without stepping (int(s) restarts at 0; a no-op once fitted): the start of
+    /// continuous-time use through `rates`. Arguments as `step`; `acceleration` None fits to the
+    /// nominal x2' = f + b u. Raises DsmcError for bad input (nothing changes).
+    #[pyo3(signature = (t, x, reference, plant, acceleration=None, *, check_model=true))]
+    fn begin(
+        &mut self,
+        t: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        plant: &Bound<'_, PyAny>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+        check_model: bool,
+    ) -> PyResult<()> {
+        let (m, r, model) = measured(t, x, reference, plant, acceleration, check_model)?;
+        ControlLaw::begin(&mut self.inner, &m, &r, &model).map_err(core_error)
+    }
+
+    /// The continuous-time law for an ODE solver: ((u', s, chi^'), outputs), the rates of the
+    /// states (u, int(s), chi^) = `states` and the law's outputs, `elapsed` seconds after the
+    /// controller's present state (its terminal function at elapsed + the time since its fit).
+    /// `t`, `x`, `reference`, `plant`, `acceleration` as in `step` (t only evaluates the reference
+    /// and the model). `states` are first projected (u clamped to the output limit, chi^ onto its
+    /// bound); while u pushes past the limit all three rates are 0 (anti-windup). The outputs' u
+    /// is the projected u, the control applied at this instant. The controller does not change;
+    /// fit it first (`begin` or a step). Raises DsmcError for bad input or an unfitted controller.
+    #[pyo3(signature = (t, x, reference, plant, states, elapsed, acceleration=None, *, check_model=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn rates(
+        &self,
+        t: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        plant: &Bound<'_, PyAny>,
+        states: &Bound<'_, PyAny>,
+        elapsed: &Bound<'_, PyAny>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+        check_model: bool,
+    ) -> PyResult<((f64, f64, f64), StepOutput)> {
+        let (m, r, model) = measured(t, x, reference, plant, acceleration, check_model)?;
+        let [u, integral_s, chi_hat] = numbers::<3>(states, "states", "3 entries (u, int(s), chi^)")?;
+        let states = State { u, integral_s, chi_hat };
+        let (out, [du, ds, dchi]) = self
+            .inner
+            .continuous_rates(&states, number(elapsed, "elapsed")?, &m, &r, &model)
+            .map_err(core_error)?;
+        Ok(((du, ds, dchi), out.into()))
     }
 
     /// Back to the initial state (u = u0, chi^ = chi^(0)); the next step fits a new terminal
@@ -348,6 +400,23 @@ impl PyController {
             Adaptation::Fixed { .. } => None,
         }
     }
+}
+
+/// The measurement, the reference and the model at (t, x), as `step` reads them without an estimator.
+fn measured(
+    t: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    plant: &Bound<'_, PyAny>,
+    acceleration: Option<&Bound<'_, PyAny>>,
+    check_model: bool,
+) -> PyResult<(Measurement<f64>, ReferenceValues<f64>, Model<f64>)> {
+    let t = crate::errors::finite(number(t, "t")?, "t")?;
+    let reference = step_reference(reference, t)?;
+    let [x1, x2] = state(x, "x")?;
+    let model = model_of(plant, t, [x1, x2], check_model)?;
+    let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
+    Ok((m, reference, model))
 }
 
 /// The controller's integrated states.
