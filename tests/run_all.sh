@@ -33,7 +33,20 @@ DSMC_REQUIRE_RUST_FIRMWARE=1 bash examples/c/run.sh
 step "benches: each criterion bench once, so they cannot rot (speed is measured, never asserted)"
 cargo test -p dsmc-benches --benches
 
-step "Python: build the package into a virtualenv (maturin from PyPI, crates from crates.io), pytest"
-python3 -m venv .venv
-.venv/bin/python -m pip install --quiet --disable-pip-version-check ".[test,plot]"
-.venv/bin/python -m pytest tests/
+step "Python: build the abi3 wheel once (maturin from PyPI, crates from crates.io)"
+rm -rf dist
+python3 -m venv .venv-build
+.venv-build/bin/python -m pip wheel --quiet --disable-pip-version-check --no-deps -w dist/ .
+
+step "Python: install the wheel into a fresh virtualenv with no cargo on PATH, pytest"
+# As on a machine without Rust: cargo's directory off PATH, maturin told never to fetch a
+# toolchain, and pip allowed no source build of dsmc. The marker tells tests/test_wheel.py.
+no_cargo_path=$(printf '%s' "$PATH" | tr ':' '\n' | grep -v -e '/\.cargo/bin' -e '/\.rustup/' | paste -sd: -)
+python3 -m venv --clear .venv
+wheel=$(ls dist/dsmc-*.whl)
+env PATH="$no_cargo_path" MATURIN_NO_INSTALL_RUST=1 sh -c '
+  if command -v cargo >/dev/null; then echo "cargo is still on PATH: $(command -v cargo)" >&2; exit 1; fi
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check --only-binary dsmc "$1[test,plot]"
+  printf "wheel=%s\ncargo=none\n" "$(basename "$1")" > .venv/dsmc-installed-without-cargo
+' sh "$wheel"
+DSMC_EXPECT_WHEEL=1 .venv/bin/python -m pytest tests/

@@ -147,7 +147,7 @@ def run_episode(env, policy: PaperPolicy, seed: int | None = None) -> Episode:
         obs, reward, terminated, truncated, info = env.step(policy(obs, info))
         total, steps = total + reward, steps + 1
         if info["t"] >= 2.0:
-            worst = max(worst, abs(obs[0] - obs[2]))
+            worst = max(worst, float(abs(obs[0] - obs[2])))
         if terminated or truncated:
             return Episode(total, steps, worst)
 
