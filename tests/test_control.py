@@ -142,6 +142,8 @@ def test_bad_arguments_raise_dsmc_error():
         dsmc.control.nlsys(controller, plant, reference, x0=X0, outputs=["s"])
     with pytest.raises(dsmc.DsmcError, match="x1"):
         dsmc.control.nlsys(controller, plant, reference, x0=(math.nan, 0.0))
+    with pytest.raises(dsmc.DsmcError, match="t0"):
+        dsmc.control.nlsys(controller, plant, reference, x0=X0, t0=math.inf)
     assert controller.elapsed is None  # the block fits a copy
     block = dsmc.control.nlsys(controller, plant, reference, x0=X0)
     with pytest.raises(dsmc.DsmcError, match="elapsed"):

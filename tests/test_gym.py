@@ -55,7 +55,8 @@ def test_the_paper_policy_reproduces_sampled_simulate():
     cost = (sim.e[1:] ** 2 + 1e-4 * sim.u[:-1] ** 2) * 1e-3
     assert np.allclose(rewards, -cost, rtol=1e-9, atol=0)
     # The paper's figure: it tracks to about 4e-3 rad once the transient is over.
-    result = dsmc.gym.run_episode(gymnasium.make(dsmc.gym.ENV_ID), dsmc.gym.PaperPolicy(env), seed=0)
+    wrapped = gymnasium.make(dsmc.gym.ENV_ID)
+    result = dsmc.gym.run_episode(wrapped, dsmc.gym.PaperPolicy(wrapped), seed=0)
     assert result.steps == 10_000 and result.max_error_after_2s < 5e-3
     assert result.episode_return == pytest.approx(sum(rewards), rel=1e-12)
 
@@ -77,6 +78,19 @@ def test_bad_settings_raise_dsmc_error():
         dsmc.gym.PendulumTrackingEnv(effort_weight=-1.0)
     with pytest.raises(dsmc.DsmcError, match="acceleration"):
         dsmc.gym.PaperPolicy(dsmc.gym.PendulumTrackingEnv(), acceleration="psychic")
+    with pytest.raises(dsmc.DsmcError, match="PendulumTrackingEnv"):
+        dsmc.gym.PaperPolicy(gymnasium.make("CartPole-v1"))
+
+
+def test_a_non_finite_action_raises_and_changes_nothing():
+    env = dsmc.gym.PendulumTrackingEnv()
+    env.reset(seed=0)
+    env.step(np.array([0.25]))
+    before = env.step(np.array([0.25]))
+    with pytest.raises(dsmc.DsmcError, match="u"):
+        env.step(np.array([np.nan]))
+    after = env._observe()
+    assert np.array_equal(after[0], before[0]) and after[1] == before[4]
 
 
 def cartpole_episode(seed: int, policy: dsmc.gym.CartPolePolicy) -> tuple[int, float, float]:

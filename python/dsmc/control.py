@@ -15,6 +15,7 @@ any plant block through ``control.interconnect``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import control
@@ -73,8 +74,9 @@ def nlsys(
       state back onto the limit after each step; a solver cannot, so the block evaluates the law
       at the projected state instead.
 
-    Raises DsmcError for an unknown output, a missing x0 for an unfitted controller, or a fit
-    that fails (bad x0, reference or model); during a simulation, for whatever the law rejects.
+    Raises DsmcError for an unknown output, a non-finite t0, a missing x0 for an unfitted
+    controller, or a fit that fails (bad x0, reference or model); during a simulation, for
+    whatever the law rejects.
     """
     wanted = list(outputs)
     unknown = [o for o in wanted if o not in OUTPUTS]
@@ -82,6 +84,8 @@ def nlsys(
         raise DsmcError(
             f"outputs must start with 'u' and name outputs of the law ({', '.join(OUTPUTS)}); got {wanted}"
         )
+    if not isinstance(t0, (int, float)) or not math.isfinite(t0):
+        raise DsmcError(f"t0 must be a finite number of seconds, got {t0!r}")
     fitted = controller.copy()
     if fitted.elapsed is None:
         if x0 is None:

@@ -4,7 +4,7 @@
 
 >>> import gymnasium, dsmc.gym
 >>> env = gymnasium.make("dsmc/PendulumTracking-v0")
->>> result = dsmc.gym.run_episode(env, dsmc.gym.PaperPolicy(env.unwrapped), seed=0)
+>>> result = dsmc.gym.run_episode(env, dsmc.gym.PaperPolicy(env), seed=0)
 >>> result.steps, bool(result.max_error_after_2s < 5e-3)
 (10000, True)
 
@@ -94,8 +94,9 @@ class PendulumTrackingEnv(gymnasium.Env):
 
     def step(self, action):
         a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
-        self._u = self.max_force * a
-        self._x = np.asarray(self.plant.step(self._x, self._u, self._t, self.dt))
+        u = self.max_force * a
+        # A non-finite action raises DsmcError here, before anything changes.
+        self._x, self._u = np.asarray(self.plant.step(self._x, u, self._t, self.dt)), u
         self._k += 1
         self._t = self._k * self.dt
         obs, info = self._observe()
@@ -107,16 +108,19 @@ class PendulumTrackingEnv(gymnasium.Env):
 
 
 class PaperPolicy:
-    """The paper's controller as a policy on PendulumTrackingEnv: ``policy(obs, info)`` steps a
+    """The paper's controller as a policy on a PendulumTrackingEnv (or a wrapper of one):
+    ``policy(obs, info)`` steps a
     dsmc.Controller (the paper's law by default) at the observation, with the measured x2' from
     ``info`` (``acceleration="nominal"`` uses f + b u instead) and returns the action u / max_force.
     Sampled at the environment's dt, it reproduces dsmc.simulate(..., mode="sampled") while |u|
     stays below max_force. ``reset()`` starts a new episode (a fresh terminal function)."""
 
-    def __init__(self, env: PendulumTrackingEnv, controller: Controller | None = None, *, acceleration="measured"):
+    def __init__(self, env: gymnasium.Env, controller: Controller | None = None, *, acceleration="measured"):
         if acceleration not in ("measured", "nominal"):
             raise DsmcError(f"acceleration must be 'measured' or 'nominal', got {acceleration!r}")
-        self.env, self.measured = env, acceleration == "measured"
+        self.env, self.measured = env.unwrapped, acceleration == "measured"
+        if not isinstance(self.env, PendulumTrackingEnv):
+            raise DsmcError(f"PaperPolicy runs on a PendulumTrackingEnv, not {type(self.env).__name__}")
         self.controller = Controller.paper() if controller is None else controller.copy()
         self._initial = self.controller.copy()
 
