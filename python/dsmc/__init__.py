@@ -26,6 +26,10 @@ Beyond the paper: the baselines ``Smc``, ``SuperTwisting`` and ``Pid`` run throu
 (tracking, control effort, chattering); ``sweep`` runs many controllers on many plants in
 parallel. The studies built on them (``python -m dsmc paper``, ``arm``, ``compare``,
 ``robustness``, ...) are the modules of ``dsmc.studies``; ``dsmc.cli`` is their command line.
+
+Optional, each with its extra: ``dsmc.control`` (``control``) makes the controller a
+continuous-time python-control block; ``dsmc.gym`` (``gym``) registers the paper's study as the
+Gymnasium environment ``dsmc/PendulumTracking-v0`` and drives CartPole-v1.
 """
 
 from dsmc.errors import DsmcError, DsmcTypeError
