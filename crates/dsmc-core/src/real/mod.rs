@@ -1,22 +1,27 @@
 //! The one float bound of the crate: `f32` on a microcontroller, `f64` on a host.
 
 mod f32_math;
+mod f64_math;
 
 use nalgebra::{ComplexField, RealField};
 
 /// A real scalar the controller computes in: implemented for `f32` and `f64`.
 ///
 /// A single bound on [`nalgebra::RealField`] keeps `abs`, `powf`, `sin` unambiguous (mixing it
-/// with `num_traits::Float` makes them so). The three functions of the controller's hot path have
-/// their own names: for f64 they are the platform's; for f32 they are computed in f32 arithmetic
-/// (on a Cortex-M4F libm's f32 functions work in software f64), within the accuracy stated on each
-/// and tested against f64 in `tests/f32_math.rs`, falling back to libm outside their range.
+/// with `num_traits::Float` makes them so). The functions of the controller's and the simulator's
+/// hot paths have their own names. sin/cos are computed by a Cody-Waite reduction and minimax
+/// polynomials in each precision (on a Cortex-M4F libm's f32 functions work in software f64; on a
+/// host glibc's take three times as long), within the accuracy stated on each and tested against
+/// libm in `tests/f32_math.rs` and `tests/f64_math.rs`, falling back to libm outside their range;
+/// powf and cbrt are the platform's for f64 and computed in f32 arithmetic for f32.
 pub trait Real: RealField + Copy {
-    /// (sin x, cos x). f32: Cody-Waite and Cephes for |x| <= 8192, within 2e-7 absolute.
+    /// (sin x, cos x). f32: Cody-Waite and Cephes for |x| <= 8192, within 2e-7 absolute. f64:
+    /// Cody-Waite and fdlibm's polynomials for |x| <= 1e6, within 2 ulp (2.2e-16 absolute).
+    /// Cost: about 40 flops.
     fn fast_sin_cos(self) -> (Self, Self);
-    /// sin x alone (f64: cheaper than both). f32: as `fast_sin_cos`.
+    /// sin x alone: as `fast_sin_cos`.
     fn fast_sin(self) -> Self;
-    /// cos x alone (f64: cheaper than both). f32: as `fast_sin_cos`.
+    /// cos x alone: as `fast_sin_cos`.
     fn fast_cos(self) -> Self;
     /// x^y for x > 0 and |y| <= 1. f32: within 2^-22 relative.
     fn fast_powf(self, y: Self) -> Self;
@@ -27,17 +32,17 @@ pub trait Real: RealField + Copy {
 impl Real for f64 {
     #[inline(always)]
     fn fast_sin_cos(self) -> (Self, Self) {
-        ComplexField::sin_cos(self)
+        f64_math::sin_cos(self).unwrap_or_else(|| ComplexField::sin_cos(self))
     }
 
     #[inline(always)]
     fn fast_sin(self) -> Self {
-        ComplexField::sin(self)
+        f64_math::sin(self).unwrap_or_else(|| ComplexField::sin(self))
     }
 
     #[inline(always)]
     fn fast_cos(self) -> Self {
-        ComplexField::cos(self)
+        f64_math::cos(self).unwrap_or_else(|| ComplexField::cos(self))
     }
 
     #[inline(always)]
@@ -82,6 +87,12 @@ impl Real for f32 {
 #[doc(hidden)]
 pub mod f32_functions {
     pub use super::f32_math::{SIN_COS_RANGE, cbrt, powf, sin_cos};
+}
+
+/// The f64 sin/cos itself, for its tests (not part of the API).
+#[doc(hidden)]
+pub mod f64_functions {
+    pub use super::f64_math::{SIN_COS_RANGE, cos, sin, sin_cos};
 }
 
 /// `x` as an `R` (exact for the small constants used in this crate).
