@@ -53,29 +53,15 @@ impl<R: Real> Controller<R> {
     /// A controller in a given state, such as one saved from [`Controller::config`],
     /// [`Controller::state`] and [`Controller::fit`] (across a reboot, or a process boundary).
     /// Errors: an invalid `config`, a non-finite state, u past the output limit, chi^ outside its
-    /// bound, or a fit whose terminal time is not the configuration's.
+    /// bound (or not the fixed chi), or a fit whose terminal time is not the configuration's or
+    /// whose clock is past it. Cost: one [`Config::validate`] and a few comparisons.
     pub fn from_parts(config: Config<R>, state: State<R>, fit: Option<Fit<R>>) -> Result<Self, Error> {
         config.validate()?;
-        let started = config.started_from(state.u)?;
-        crate::error::finite(state.integral_s, "integral_s")?;
-        crate::error::non_negative(state.chi_hat, "chi_hat")?;
-        if config.project_chi_hat(state.chi_hat) != state.chi_hat
-            || matches!(config.adaptation, crate::Adaptation::Fixed { chi } if chi != state.chi_hat)
-        {
-            return Err(Error::OutOfRange {
-                name: "chi_hat",
-                range: "the configuration's bound (or its fixed chi)",
-            });
+        let state = config.checked_state(state)?;
+        if let Some(fit) = fit {
+            check_fit(&[fit.terminal], fit.clock, core::iter::once(config.terminal_time))?;
         }
-        if let Some(fit) = fit
-            && fit.terminal.terminal_time() != config.terminal_time
-        {
-            return Err(Error::OutOfRange {
-                name: "fit",
-                range: "a terminal function of the configuration's T",
-            });
-        }
-        Ok(Self { config, state: State { u: started.u, ..state }, fit })
+        Ok(Self { config, state, fit })
     }
 
     /// The parameters.
@@ -191,6 +177,29 @@ impl<R: Real> Controller<R> {
         let terminal = TerminalFunction::new(e0, e1, e2, self.config.terminal_time);
         Ok((Fit { terminal, clock: Clock::zero() }, State { integral_s: R::zero(), ..self.state }))
     }
+}
+
+/// Checks a saved fit: every terminal function of its terminal time (`terminal_times`, one per
+/// channel), and the clock, held at the largest, not past it.
+pub(crate) fn check_fit<R: Real>(
+    terminal: &[TerminalFunction<R>],
+    clock: Clock<R>,
+    terminal_times: impl Iterator<Item = R>,
+) -> Result<(), Error> {
+    let mut longest = R::zero();
+    for (l, t) in terminal.iter().zip(terminal_times) {
+        if l.terminal_time() != t {
+            return Err(Error::OutOfRange {
+                name: "fit",
+                range: "terminal functions of the configuration's T",
+            });
+        }
+        longest = longest.max(t);
+    }
+    if clock.tau() > longest {
+        return Err(Error::OutOfRange { name: "fit", range: "a clock at most the terminal time" });
+    }
+    Ok(())
 }
 
 /// [`State`] as the simulator's state array (u, int(s), chi^) and back.

@@ -178,6 +178,26 @@ impl<R: Real> Config<R> {
         Ok(State { u, ..self.initial_state() })
     }
 
+    /// `state` if a controller of this configuration can be in it (a saved state restored): u
+    /// finite and within the output limit, int(s) finite, chi^ >= 0 and on its bound (or the fixed
+    /// chi). Cost: a few comparisons.
+    pub(crate) fn checked_state(&self, state: State<R>) -> Result<State<R>, Error> {
+        let started = self.started_from(state.u)?;
+        finite(state.integral_s, "integral_s")?;
+        crate::error::non_negative(state.chi_hat, "chi_hat")?;
+        let on_bound = match self.adaptation {
+            Adaptation::Fixed { chi } => chi == state.chi_hat,
+            Adaptation::Adaptive { guard, .. } => guard.project(state.chi_hat) == state.chi_hat,
+        };
+        if !on_bound {
+            return Err(Error::OutOfRange {
+                name: "chi_hat",
+                range: "the configuration's bound (or its fixed chi)",
+            });
+        }
+        Ok(State { u: started.u, ..state })
+    }
+
     /// The state a running controller carries into this configuration (a bumpless change): u
     /// clamped to the output limit, chi^ projected onto the bound (or the fixed chi), and int(s)
     /// restarting at 0 with the new terminal function.

@@ -81,6 +81,31 @@ impl<R: Real> FilteredDifference<R> {
         self.last.map_or((R::zero(), R::zero()), |(_, v, a)| (v, a))
     }
 
+    /// The last sample, x2, x2' and the two filters' delays, `None` before the first sample.
+    pub(crate) fn memory(&self) -> Option<[R; 7]> {
+        let ((x, v, a), [v1, v2], [a1, a2]) =
+            (self.last?, self.velocity_filter.w?, self.acceleration_filter.w?);
+        Some([x, v, a, v1, v2, a1, a2])
+    }
+
+    /// Sets the values saved by [`FilteredDifference::memory`]. Errors, changing nothing: a
+    /// non-finite value.
+    pub(crate) fn set_memory(&mut self, memory: Option<[R; 7]>) -> Result<(), Error> {
+        match memory {
+            None => self.reset(),
+            Some(m) => {
+                if !m.iter().all(|v| v.is_finite()) {
+                    return Err(Error::NonFinite("estimator state"));
+                }
+                let [x, v, a, v1, v2, a1, a2] = m;
+                self.last = Some((x, v, a));
+                self.velocity_filter.w = Some([v1, v2]);
+                self.acceleration_filter.w = Some([a1, a2]);
+            }
+        }
+        Ok(())
+    }
+
     /// Forgets every sample.
     pub fn reset(&mut self) {
         self.last = None;

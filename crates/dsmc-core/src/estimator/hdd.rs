@@ -143,6 +143,26 @@ impl<R: Real> Hdd<R> {
         Ok(())
     }
 
+    /// The states w, z (zeros past N = n + n_f), `None` before the first sample.
+    pub(crate) fn memory(&self) -> Option<[R; STATES]> {
+        self.state
+    }
+
+    /// Sets the states saved by [`Hdd::memory`]. Errors, changing nothing: a non-finite value, or a
+    /// nonzero entry past N.
+    pub(crate) fn set_memory(&mut self, memory: Option<[R; STATES]>) -> Result<(), Error> {
+        if let Some(m) = memory {
+            if !m.iter().all(|v| v.is_finite()) {
+                return Err(Error::NonFinite("estimator state"));
+            }
+            if m.iter().skip(self.order() + self.filtering() + 1).any(|v| *v != R::zero()) {
+                return Err(Error::OutOfRange { name: "estimator state", range: "zeros past the order" });
+            }
+        }
+        self.state = memory;
+        Ok(())
+    }
+
     /// Forgets every sample.
     pub(crate) fn reset(&mut self) {
         self.state = None;

@@ -25,6 +25,9 @@ use crate::error::Error;
 use crate::{Measurement, Model, Output, Real, ReferenceValues};
 use hdd::Hdd;
 
+/// The length of [`Estimator::memory`]: the states of the largest differentiator (order 7).
+pub const MEMORY: usize = hdd::MAX_ORDER + 1;
+
 /// Levant's robust exact differentiator of x1 (orders 1 ..= 7, optionally filtering), discretized
 /// as Livne and Levant's HDD: estimates x1, x2 = x1' and, from order 2, x2' = x1''.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -175,6 +178,44 @@ impl<R: Real> Estimator<R> {
             Self::Observer(o) => o.update(x1, dt, model, u),
             Self::FilteredDifference(f) => f.update(x1, dt),
         }
+    }
+
+    /// What the estimator remembers of the samples it took, to save it and restore it with
+    /// [`Estimator::with_memory`]: `None` before the first sample, else [`MEMORY`] numbers: the
+    /// differentiator's or the observer's states w_1 .. w_(n_f), z_0 ..= z_n (zeros after them),
+    /// or the filtered difference's last sample, x2, x2' and its two filters' delays (and a zero).
+    /// Cost: a copy.
+    pub fn memory(&self) -> Option<[R; MEMORY]> {
+        match self {
+            Self::Differentiator(d) => d.hdd.memory(),
+            Self::Observer(o) => o.hdd.memory(),
+            Self::FilteredDifference(f) => {
+                f.memory().map(|m| core::array::from_fn(|i| m.get(i).copied().unwrap_or(R::zero())))
+            }
+        }
+    }
+
+    /// This estimator (its kind and settings) with the `memory` of [`Estimator::memory`]: a saved
+    /// estimator restored, stepping on exactly as the one saved. Errors: a non-finite value, or a
+    /// nonzero entry past those the estimator uses. Cost: [`MEMORY`] comparisons.
+    pub fn with_memory(mut self, memory: Option<[R; MEMORY]>) -> Result<Self, Error> {
+        match &mut self {
+            Self::Differentiator(d) => d.hdd.set_memory(memory)?,
+            Self::Observer(o) => o.hdd.set_memory(memory)?,
+            Self::FilteredDifference(f) => {
+                let used = memory.map(|m| -> Result<[R; 7], Error> {
+                    if m[7] != R::zero() {
+                        return Err(Error::OutOfRange {
+                            name: "estimator state",
+                            range: "a zero in its last entry",
+                        });
+                    }
+                    Ok(core::array::from_fn(|i| m[i]))
+                });
+                f.set_memory(used.transpose()?)?
+            }
+        }
+        Ok(self)
     }
 
     /// Forgets every sample: the next one starts the estimator afresh.

@@ -72,6 +72,30 @@ impl<R: Real, const N: usize> MultiController<R, N> {
         Ok(Self { config, states: config.channels.map(|c| c.initial_state()), fit: None })
     }
 
+    /// A controller in a given state, such as one saved from [`MultiController::config`],
+    /// [`MultiController::states`] and [`MultiController::fit`] (across a reboot, or a process
+    /// boundary). Errors: as [`crate::Controller::from_parts`] for each channel, the clock checked
+    /// against the largest T (where it stops). Cost: N [`Config::validate`] and a few comparisons each.
+    pub fn from_parts(
+        config: MultiConfig<R, N>,
+        states: [State<R>; N],
+        fit: Option<MultiFit<R, N>>,
+    ) -> Result<Self, Error> {
+        config.validate()?;
+        let mut checked = states;
+        for (state, channel) in checked.iter_mut().zip(&config.channels) {
+            *state = channel.checked_state(*state)?;
+        }
+        if let Some(fit) = fit {
+            crate::controller::check_fit(
+                &fit.terminal,
+                fit.clock,
+                config.channels.iter().map(|c| c.terminal_time),
+            )?;
+        }
+        Ok(Self { config, states: checked, fit })
+    }
+
     /// The parameters.
     pub fn config(&self) -> &MultiConfig<R, N> {
         &self.config
