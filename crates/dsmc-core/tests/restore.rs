@@ -4,11 +4,13 @@
 mod common;
 
 use common::synthetic;
+use dsmc_core::baselines::{Pid, PidGains, Smc, SmcGains, SuperTwisting, SuperTwistingGains};
 use dsmc_core::{
     Adaptation, Clock, Config, Controller, Differentiator, Error, Estimator, FilteredDifference, Fit,
     Measurement, MultiConfig, MultiController, MultiMeasurement, MultiModel, Observer, ReferenceValues,
     State, TerminalFunction,
 };
+use dsmc_core::{ControlLaw, Switching};
 use nalgebra::{SMatrix, SVector};
 
 const DT: f64 = 1e-3;
@@ -190,4 +192,48 @@ fn a_tampered_estimator_memory_is_an_error() {
         memory[7] = 1.0;
         assert!(fresh.with_memory(Some(memory)).is_err());
     }
+}
+
+/// `steps` steps of a baseline from sample `from`, every u as bits.
+fn run_law<L: ControlLaw<f64>>(law: &mut L, from: usize, steps: usize) -> Vec<u64> {
+    (from..from + steps)
+        .map(|k| {
+            let m = measured(k);
+            let model = synthetic(k as f64 * DT, m.x1, m.x2);
+            law.step(&m, &reference(k), &model, DT).map(|o| o.u.to_bits()).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn a_baseline_restored_from_its_parts_steps_on_bit_for_bit() {
+    let limit = Some(3.0);
+    let mut pid = Pid::new(PidGains::paper_like(), limit).unwrap();
+    let mut st = SuperTwisting::new(SuperTwistingGains::paper_like(), limit).unwrap();
+    let mut smc = Smc::new(SmcGains::paper_like(Switching::Saturation { phi: 0.05 }), limit).unwrap();
+    let fresh = (pid, st, smc);
+    run_law(&mut pid, 0, 300);
+    run_law(&mut st, 0, 300);
+    run_law(&mut smc, 0, 300);
+    let (v, held) = pid.parts();
+    let mut restored = fresh.0.with_parts(v, held).unwrap();
+    assert_eq!(run_law(&mut restored, 300, 500), run_law(&mut pid, 300, 500));
+    let (v, held) = st.parts();
+    let mut restored = fresh.1.with_parts(v, held).unwrap();
+    assert_eq!(run_law(&mut restored, 300, 500), run_law(&mut st, 300, 500));
+    let (v, held) = smc.parts();
+    let mut restored = fresh.2.with_parts(v, held).unwrap();
+    assert_eq!(run_law(&mut restored, 300, 500), run_law(&mut smc, 300, 500));
+}
+
+#[test]
+fn a_tampered_baseline_state_is_an_error() {
+    let pid = Pid::new(PidGains::paper_like(), Some(3.0)).unwrap();
+    assert!(pid.with_parts(0.1, 2.9).is_ok());
+    assert_eq!(pid.with_parts(0.1, 3.1), Err(Error::InitialOutputOutsideLimit));
+    assert!(pid.with_parts(f64::NAN, 0.0).is_err());
+    // Conventional SMC has no integrated state: only v = 0 is one of its states.
+    let smc = Smc::new(SmcGains::paper_like(Switching::Sign), None).unwrap();
+    assert!(smc.with_parts(0.0, 1.0).is_ok());
+    assert!(smc.with_parts(0.5, 1.0).is_err());
 }

@@ -40,11 +40,19 @@ macro_rules! one_state_control_law {
                 (self.v(), self.held_u())
             }
 
-            /// This controller with state `v` and held control `held` (both finite).
+            /// This controller with state `v` and held control `held`, as [`Self::parts`] saved
+            /// them. Errors: a non-finite value, `held` past the output limit, or a nonzero v for a
+            /// law without a state. Cost: a few comparisons.
             pub fn with_parts(mut self, v: R, held: R) -> Result<Self, Error> {
                 finite(v, "v")?;
                 finite(held, "held control")?;
+                if self.output_limit.is_some_and(|limit| held.abs() > limit) {
+                    return Err(Error::InitialOutputOutsideLimit);
+                }
                 self.store(v, held);
+                if self.v() != v {
+                    return Err(Error::OutOfRange { name: "v", range: "0 for a law without a state" });
+                }
                 Ok(self)
             }
         }

@@ -36,7 +36,7 @@ impl<R: Real> PidGains<R> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pid<R> {
     gains: PidGains<R>,
-    output_limit: Option<R>,
+    pub(super) output_limit: Option<R>,
     integral: R,
     held: R,
 }

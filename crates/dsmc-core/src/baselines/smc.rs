@@ -38,7 +38,7 @@ impl<R: Real> SmcGains<R> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Smc<R> {
     gains: SmcGains<R>,
-    output_limit: Option<R>,
+    pub(super) output_limit: Option<R>,
     min_input_gain: R,
     held: R,
 }

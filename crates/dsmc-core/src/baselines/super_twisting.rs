@@ -37,7 +37,7 @@ impl<R: Real> SuperTwistingGains<R> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SuperTwisting<R> {
     gains: SuperTwistingGains<R>,
-    output_limit: Option<R>,
+    pub(super) output_limit: Option<R>,
     min_input_gain: R,
     v: R,
     held: R,
