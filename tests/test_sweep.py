@@ -169,11 +169,6 @@ def test_an_executor_gives_the_local_result_bit_for_bit():
             sweep(cs, plants, executor=executor, chunks=0)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="binding: no dsmc object pickles (no __reduce__/__getstate__ in crates/dsmc-py), so a process-based "
-    "executor fails with \"cannot pickle 'dsmc.Controller' object\"",
-)
 def test_a_process_executor_gives_the_local_result():
     from concurrent.futures import ProcessPoolExecutor
 

@@ -83,6 +83,8 @@ class Gains:
         """Exponent 0 < eta < 1 of the finite-time reaching term (eq. 13, 21)."""
     def as_dict(self) -> dict[str, float]:
         """The gains as a dict {name: value}."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Model:
@@ -129,6 +131,8 @@ class Model:
         """The nominal acceleration f + b u (eq. 2 with d = 0)."""
     def as_dict(self) -> dict[str, float]:
         """The fields as a dict {name: value}."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Disturbance:
@@ -167,6 +171,8 @@ class Disturbance:
         """Angular frequency of the input-gain uncertainty, rad/s (paper: 1.5)."""
     def __call__(self, t: float, x1: float, u: float) -> float:
         """d(t, x1, u)."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class InvertedPendulum:
@@ -206,6 +212,8 @@ class InvertedPendulum:
         """The true acceleration x2' = f + b u + d(x, t, u)."""
     def step(self, x: _Vector, u: float, t: float, dt: float) -> _F64:
         """The state (x1, x2) after one RK4 step of length dt from x at time t, u held."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Sine:
@@ -232,6 +240,8 @@ class Sine:
         """Constant offset."""
     def at(self, t: float) -> tuple[float, float, float, float]:
         """(x1d, x1d', x1d'', x1d''') at t."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class ControllerState:
@@ -246,6 +256,8 @@ class ControllerState:
     @property
     def chi_hat(self) -> float:
         """The switching gain chi^ (eq. 22), or the fixed chi."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class StepOutput:
@@ -307,6 +319,8 @@ class StepOutput:
         """True while the output limit holds u."""
     def as_dict(self) -> dict[str, float | bool]:
         """The fields as a dict {name: value}."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 class Controller:
     """The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
@@ -391,8 +405,6 @@ class Controller:
         value; u and chi^ go on and the next step fits a new terminal function."""
     def copy(self) -> Controller:
         """An independent copy, state included."""
-    def __copy__(self) -> Controller: ...
-    def __deepcopy__(self, memo: object) -> Controller: ...
     def __eq__(self, other: object) -> bool: ...
     @property
     def state(self) -> ControllerState:
@@ -452,6 +464,8 @@ class Controller:
     @property
     def min_input_gain(self) -> float:
         """A step fails where |b(x, t)| < min_input_gain."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Simulation:
@@ -523,6 +537,8 @@ class Simulation:
     def windows(self) -> dict[str, npt.NDArray[np.float64]] | None:
         """With windows=: the metrics of each window (t_start, t_end, iae, ..., max_chi_hat)."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 _Signal = Literal[
     "x", "u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration", "s",
@@ -616,6 +632,8 @@ class MultiModel:
         """dB/dt, shape (N, N)."""
     def nominal_acceleration(self, u: _Vector) -> _F64:
         """The nominal acceleration f + B u (d = 0)."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class ArmDisturbance:
@@ -669,6 +687,8 @@ class ArmDisturbance:
         """Joint rate over which the Coulomb torque rises through zero, rad/s (standard: 0.01)."""
     def torque(self, t: float, q_dot: _Vector) -> _F64:
         """tau_d(t, q') at time t and joint rates q_dot, N m."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class TwoLinkArm:
@@ -741,6 +761,8 @@ class TwoLinkArm:
         """The gravity torque g(q), N m."""
     def energy(self, q: _Vector, q_dot: _Vector) -> float:
         """The total energy q'^T M(q) q' / 2 + V(q), J."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class DecoupledPendulums:
@@ -760,6 +782,8 @@ class DecoupledPendulums:
     def step(self, x: _State, u: _Vector, t: float, dt: float) -> _F64_2:
         """The state (rows x1, x2) after one RK4 step of length dt from x at time t, u held."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class MultiStepOutput:
@@ -823,6 +847,8 @@ class MultiStepOutput:
         """The fields as a dict {name: (N,) array}."""
     def __len__(self) -> int: ...
     def __getitem__(self, i: int) -> StepOutput: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 class MultiController:
     """The adaptive PID dynamic sliding mode controller for N coupled channels (N = 1, 2 or 3).
@@ -897,6 +923,9 @@ class MultiController:
     @property
     def min_input_gain(self) -> float:
         """The threshold on B's LU pivots: the largest of the channels' min_input_gain."""
+    def __eq__(self, other: object) -> bool: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class MultiSimulation:
@@ -970,6 +999,8 @@ class MultiSimulation:
         """mode, dt, horizon, t0, acceleration, plant_substeps, and the repr of the plant, the
         reference and the controller."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 def simulate_multi(
     controller: MultiController,
@@ -1015,8 +1046,6 @@ class Smc:
         """Back to the initial state (u held = 0)."""
     def copy(self) -> Smc:
         """An independent copy, state included."""
-    def __copy__(self) -> Smc: ...
-    def __deepcopy__(self, memo: object) -> Smc: ...
     def __eq__(self, other: object) -> bool: ...
     @property
     def c(self) -> float:
@@ -1036,6 +1065,8 @@ class Smc:
     @property
     def u(self) -> float:
         """The control held now."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 class SuperTwisting:
     """The super-twisting algorithm on s = c e + e'; v' = -alpha sgn(s)."""
@@ -1062,8 +1093,6 @@ class SuperTwisting:
         """Back to the initial state (v = 0)."""
     def copy(self) -> SuperTwisting:
         """An independent copy, state included."""
-    def __copy__(self) -> SuperTwisting: ...
-    def __deepcopy__(self, memo: object) -> SuperTwisting: ...
     def __eq__(self, other: object) -> bool: ...
     @property
     def c(self) -> float:
@@ -1083,6 +1112,8 @@ class SuperTwisting:
     @property
     def u(self) -> float:
         """The control held now."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 class Pid:
     """PID on the tracking error with output limit and conditional-integration anti-windup."""
@@ -1109,8 +1140,6 @@ class Pid:
         """Back to the initial state (integral 0, u held = 0)."""
     def copy(self) -> Pid:
         """An independent copy, state included."""
-    def __copy__(self) -> Pid: ...
-    def __deepcopy__(self, memo: object) -> Pid: ...
     def __eq__(self, other: object) -> bool: ...
     @property
     def kp(self) -> float:
@@ -1130,6 +1159,8 @@ class Pid:
     @property
     def u(self) -> float:
         """The control held now."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class MeasurementNoise:
@@ -1165,6 +1196,8 @@ class MeasurementNoise:
         """Seed of the generator."""
     def with_seed(self, seed: int) -> MeasurementNoise:
         """The same levels with another seed."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Metrics:
@@ -1202,6 +1235,8 @@ class Metrics:
         """Integral of u_hp^2 dt, u high-passed at cutoff_hz."""
     def as_dict(self) -> dict[str, float | None]:
         """The metrics as a dict {name: value}."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 def metrics(
     t: _Vector,
@@ -1262,11 +1297,11 @@ class Estimator:
         """Forgets every sample."""
     def copy(self) -> Estimator:
         """An independent copy, state included."""
-    def __copy__(self) -> Estimator: ...
-    def __deepcopy__(self, memo: object) -> Estimator: ...
     @property
     def kind(self) -> Literal["differentiator", "observer", "filtered_difference"]:
         """"differentiator", "observer" or "filtered_difference"."""
     @property
     def velocity(self) -> float:
         """The estimate of x2 now (0 before the first sample)."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""

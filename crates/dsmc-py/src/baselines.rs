@@ -3,11 +3,14 @@
 
 use dsmc_core::baselines::{Pid, PidGains, Smc, SmcGains, SuperTwisting, SuperTwistingGains};
 use dsmc_core::{ControlLaw, Measurement, Switching};
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::controller::StepOutput;
 use crate::convert::{number, optional_number};
 use crate::errors::{choice_error, conflict_error, core_error, type_error};
+use crate::pickle::Pickle;
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;
 
@@ -69,12 +72,10 @@ macro_rules! baseline_methods {
                 self.clone()
             }
 
-            fn __copy__(&self) -> Self {
-                self.clone()
-            }
-
-            fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-                self.clone()
+            /// Pickling (and copy.copy, copy.deepcopy): (gains, output limit, (state, held u)),
+            /// checked on restore.
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                crate::pickle::reduce(slf)
             }
 
             fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -94,6 +95,20 @@ macro_rules! baseline_methods {
             }
         }
 
+        impl Pickle for $class {
+            fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+                let b = object.borrow();
+                (Self::gains_state(b.inner.gains()), b.output_limit, b.inner.parts()).into_bound_py_any(object.py())
+            }
+
+            fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                let (gains, output_limit, (v, held)) = state.extract()?;
+                let initial = <Self as Baseline>::Law::new(Self::gains_from(gains), output_limit).map_err(core_error)?;
+                let inner = initial.with_parts(v, held).map_err(core_error)?;
+                crate::pickle::object(py, Self { inner, initial, output_limit })
+            }
+        }
+
         impl $class {
             /// The same controller (settings, initial state) in the state `inner`.
             pub fn with(&self, inner: <Self as Baseline>::Law) -> Self {
@@ -103,10 +118,16 @@ macro_rules! baseline_methods {
     };
 }
 
-/// The core law a baseline class holds.
+/// The core law a baseline class holds, and its gains as plain data (for pickling).
 pub trait Baseline {
     /// The core's controller type.
     type Law;
+    /// Its gains.
+    type Gains;
+    /// The gains as plain data.
+    type GainsState;
+    fn gains_state(gains: &Self::Gains) -> Self::GainsState;
+    fn gains_from(state: Self::GainsState) -> Self::Gains;
 }
 
 /// Conventional sliding mode control: s = c e + e', u = b^-1 (x1d'' - f - c e' - k sw(s)).
@@ -132,6 +153,21 @@ pub struct PySmc {
 
 impl Baseline for PySmc {
     type Law = Smc<f64>;
+    type Gains = SmcGains<f64>;
+    /// (c, k, phi or None for sign switching).
+    type GainsState = (f64, f64, Option<f64>);
+
+    fn gains_state(g: &SmcGains<f64>) -> Self::GainsState {
+        let phi = match g.switching {
+            Switching::Saturation { phi } => Some(phi),
+            Switching::Sign => None,
+        };
+        (g.c, g.k, phi)
+    }
+
+    fn gains_from((c, k, phi): Self::GainsState) -> SmcGains<f64> {
+        SmcGains { c, k, switching: phi.map_or(Switching::Sign, |phi| Switching::Saturation { phi }) }
+    }
 }
 
 baseline_methods!(
@@ -235,6 +271,17 @@ pub struct PySuperTwisting {
 
 impl Baseline for PySuperTwisting {
     type Law = SuperTwisting<f64>;
+    type Gains = SuperTwistingGains<f64>;
+    /// (c, lambda, alpha).
+    type GainsState = (f64, f64, f64);
+
+    fn gains_state(g: &SuperTwistingGains<f64>) -> Self::GainsState {
+        (g.c, g.lambda, g.alpha)
+    }
+
+    fn gains_from((c, lambda, alpha): Self::GainsState) -> SuperTwistingGains<f64> {
+        SuperTwistingGains { c, lambda, alpha }
+    }
 }
 
 baseline_methods!(
@@ -319,6 +366,17 @@ pub struct PyPid {
 
 impl Baseline for PyPid {
     type Law = Pid<f64>;
+    type Gains = PidGains<f64>;
+    /// (kp, ki, kd).
+    type GainsState = (f64, f64, f64);
+
+    fn gains_state(g: &PidGains<f64>) -> Self::GainsState {
+        (g.kp, g.ki, g.kd)
+    }
+
+    fn gains_from((kp, ki, kd): Self::GainsState) -> PidGains<f64> {
+        PidGains { kp, ki, kd }
+    }
 }
 
 baseline_methods!(

@@ -1,14 +1,16 @@
 //! The controller a Python loop calls once per sample, and what one step returns.
 
 use dsmc_core::{Adaptation, Config, Controller, DriftGuard, Measurement, Output, State, Switching};
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::config_args::{ConfigArgs, KEYWORDS, defaults};
 use crate::convert::{number, optional_number};
 use crate::errors::{conflict_error, core_error};
 use crate::estimator::PyEstimator;
 use crate::gains::PyGains;
+use crate::pickle::{ClockState, ConfigState, Pickle, TerminalState};
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;
 
@@ -180,12 +182,9 @@ impl PyController {
         self.clone()
     }
 
-    fn __copy__(&self) -> Self {
-        self.clone()
-    }
-
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -340,6 +339,27 @@ impl PyController {
     }
 }
 
+impl Pickle for PyController {
+    /// (configuration, (u, int(s), chi^), fit or None), restored by `Controller::from_parts`.
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let c = object.borrow().inner;
+        let s = c.state();
+        let fit = c.fit().map(|f| crate::pickle::fit_state(&f));
+        (crate::pickle::config_state(c.config()), (s.u, s.integral_s, s.chi_hat), fit)
+            .into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        type Saved = (ConfigState, (f64, f64, f64), Option<(TerminalState, ClockState)>);
+        let (config, (u, integral_s, chi_hat), fit): Saved = state.extract()?;
+        let config = crate::pickle::config_from(config)?;
+        let fit = fit.map(|f| crate::pickle::fit_from(f, config.terminal_time)).transpose()?;
+        let inner =
+            Controller::from_parts(config, State { u, integral_s, chi_hat }, fit).map_err(core_error)?;
+        crate::pickle::object(py, Self { inner })
+    }
+}
+
 impl PyController {
     /// The drift remedies of an adaptive controller.
     fn guard(&self) -> Option<DriftGuard<f64>> {
@@ -362,6 +382,19 @@ pub struct ControllerState {
     chi_hat: f64,
 }
 
+impl Pickle for ControllerState {
+    /// (u, int(s), chi^).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let s = object.get();
+        (s.u, s.integral_s, s.chi_hat).into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (u, integral_s, chi_hat) = state.extract()?;
+        crate::pickle::object(py, Self { u, integral_s, chi_hat })
+    }
+}
+
 impl From<State<f64>> for ControllerState {
     fn from(s: State<f64>) -> Self {
         Self { u: s.u, integral_s: s.integral_s, chi_hat: s.chi_hat }
@@ -370,6 +403,11 @@ impl From<State<f64>> for ControllerState {
 
 #[pymethods]
 impl ControllerState {
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "ControllerState(u={:?}, integral_s={:?}, chi_hat={:?})",
@@ -448,6 +486,11 @@ impl From<Output<f64>> for StepOutput {
 
 #[pymethods]
 impl StepOutput {
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The fields as a dict {name: value}.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
@@ -466,8 +509,94 @@ impl StepOutput {
     }
 }
 
+impl Pickle for StepOutput {
+    /// (the 17 numbers in the order of `as_dict`, saturated).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        object.get().values().into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (numbers, saturated): ([f64; 17], bool) = state.extract()?;
+        crate::pickle::object(py, Self::from_numbers(numbers, saturated))
+    }
+}
+
 impl StepOutput {
-    fn numbers(&self) -> [(&'static str, f64); 17] {
+    /// The numbers of [`StepOutput::numbers`] and `saturated`.
+    pub fn values(&self) -> ([f64; 17], bool) {
+        (self.numbers().map(|(_, v)| v), self.saturated)
+    }
+
+    /// The core's output these fields hold.
+    pub fn output(&self) -> Output<f64> {
+        Output {
+            u: self.u,
+            u_dot: self.u_dot,
+            u_dot_equivalent: self.u_dot_equivalent,
+            u_dot_reaching: self.u_dot_reaching,
+            u_dot_switching: self.u_dot_switching,
+            e: self.e,
+            e_dot: self.e_dot,
+            acceleration: self.acceleration,
+            terminal: dsmc_core::TerminalValues {
+                l: self.l,
+                l1: self.l_dot,
+                l2: self.l_ddot,
+                l3: self.l_dddot,
+            },
+            s: self.s,
+            s_dot: self.s_dot,
+            sigma: self.sigma,
+            chi_hat: self.chi_hat,
+            chi_hat_dot: self.chi_hat_dot,
+            saturated: self.saturated,
+        }
+    }
+
+    /// The step output of the numbers of [`StepOutput::numbers`] and `saturated`.
+    pub fn from_numbers(n: [f64; 17], saturated: bool) -> Self {
+        let [
+            u,
+            u_dot,
+            u_dot_equivalent,
+            u_dot_reaching,
+            u_dot_switching,
+            e,
+            e_dot,
+            acceleration,
+            l,
+            l_dot,
+            l_ddot,
+            l_dddot,
+            s,
+            s_dot,
+            sigma,
+            chi_hat,
+            chi_hat_dot,
+        ] = n;
+        Self {
+            u,
+            u_dot,
+            u_dot_equivalent,
+            u_dot_reaching,
+            u_dot_switching,
+            e,
+            e_dot,
+            acceleration,
+            l,
+            l_dot,
+            l_ddot,
+            l_dddot,
+            s,
+            s_dot,
+            sigma,
+            chi_hat,
+            chi_hat_dot,
+            saturated,
+        }
+    }
+
+    pub fn numbers(&self) -> [(&'static str, f64); 17] {
         [
             ("u", self.u),
             ("u_dot", self.u_dot),

@@ -1,11 +1,15 @@
 //! Estimators of x2 and x2' from the position alone (the core's `estimator`), for position-only
 //! control: one class, made by `dsmc.Differentiator`, `dsmc.Observer` and `dsmc.FilteredDifference`.
 
+use dsmc_core::estimator::MEMORY;
 use dsmc_core::{Differentiator, Estimator, FilteredDifference, Observer};
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::{integer, number};
 use crate::errors::core_error;
+use crate::pickle::Pickle;
 use crate::plant::PyModel;
 
 /// An estimator of x2 (and x2') from the sampled position x1, and its state.
@@ -102,12 +106,10 @@ impl PyEstimator {
         self.clone()
     }
 
-    fn __copy__(&self) -> Self {
-        self.clone()
-    }
-
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    /// Pickling (and copy.copy, copy.deepcopy): kind, settings and the memory of the samples,
+    /// checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
     }
 
     fn __repr__(&self) -> String {
@@ -136,6 +138,43 @@ impl PyEstimator {
                 )
             }
         }
+    }
+}
+
+impl Pickle for PyEstimator {
+    /// (kind, settings: (order, L, filtering order) or (cutoff_hz, dt), memory of the samples).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let (py, e) = (object.py(), object.borrow().inner);
+        let settings = match e {
+            Estimator::Differentiator(d) => {
+                (d.order(), d.lipschitz(), d.filtering_order()).into_bound_py_any(py)?
+            }
+            Estimator::Observer(o) => {
+                (o.order(), o.lipschitz(), o.filtering_order()).into_bound_py_any(py)?
+            }
+            Estimator::FilteredDifference(f) => (f.cutoff_hz(), f.dt()).into_bound_py_any(py)?,
+        };
+        (object.borrow().kind(), settings, e.memory()).into_bound_py_any(py)
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (kind, settings, memory): (String, Bound<'py, PyAny>, Option<[f64; MEMORY]>) = state.extract()?;
+        let fresh = match kind.as_str() {
+            "differentiator" | "observer" => {
+                let (n, l, nf): (usize, f64, usize) = settings.extract()?;
+                if kind == "observer" {
+                    Estimator::Observer(Observer::filtering(n, nf, l).map_err(core_error)?)
+                } else {
+                    Estimator::Differentiator(Differentiator::filtering(n, nf, l).map_err(core_error)?)
+                }
+            }
+            "filtered_difference" => {
+                let (cutoff_hz, dt): (f64, f64) = settings.extract()?;
+                Estimator::FilteredDifference(FilteredDifference::new(cutoff_hz, dt).map_err(core_error)?)
+            }
+            other => return Err(crate::errors::choice_error("kind", "an estimator's kind", other)),
+        };
+        crate::pickle::object(py, Self { inner: fresh.with_memory(memory).map_err(core_error)? })
     }
 }
 

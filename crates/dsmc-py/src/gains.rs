@@ -2,7 +2,7 @@
 
 use dsmc_core::{Gains, Poles, Scales, SigmaPoles};
 use pyo3::prelude::*;
-use pyo3::types::{PyComplex, PyDict};
+use pyo3::types::{PyComplex, PyDict, PyTuple};
 
 use crate::convert::{number, optional_number};
 use crate::errors::{core_error, shape_error, type_error};
@@ -45,8 +45,16 @@ impl From<PyGains> for Gains<f64> {
     }
 }
 
+crate::pickle::pickle_by_keywords!(PyGains, ["kp", "ki", "kd", "g1", "g2", "gamma", "kappa", "eta"]);
+
 #[pymethods]
 impl PyGains {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     #[pyo3(signature = (*, kp=None, ki=None, kd=None, g1=None, g2=None, gamma=None, kappa=None, eta=None))]
     #[allow(clippy::too_many_arguments)]

@@ -13,6 +13,7 @@ mod laws;
 mod metrics;
 mod multi;
 mod noise;
+mod pickle;
 mod plant;
 mod reference;
 mod simulate;
@@ -45,6 +46,8 @@ mod _dsmc {
     use crate::multi::simulate::{MultiSimulation, simulate_multi};
     #[pymodule_export]
     use crate::noise::PyMeasurementNoise;
+    #[pymodule_export]
+    use crate::pickle::_restore;
     #[pymodule_export]
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]

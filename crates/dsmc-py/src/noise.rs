@@ -3,6 +3,7 @@
 
 use dsmc_core::noise::NoiseLevels;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::{integer, optional_integer, optional_number};
 use crate::errors::{conflict_error, core_error, non_negative};
@@ -51,8 +52,16 @@ impl PyMeasurementNoise {
     }
 }
 
+crate::pickle::pickle_by_keywords!(PyMeasurementNoise, ["x1", "x2", "acceleration", "quantization", "seed"]);
+
 #[pymethods]
 impl PyMeasurementNoise {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     #[pyo3(signature = (*, x1=None, x2=None, acceleration=None, quantization=None, counts=None, seed=None))]
     #[allow(clippy::too_many_arguments)]

@@ -8,6 +8,7 @@ use dsmc_core::sim::rk4;
 use dsmc_core::{InvertedPendulum, Model, Plant};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::{Trap, number, numbers, optional_number};
 use crate::errors::{finite, non_negative, positive, type_error};
@@ -72,8 +73,19 @@ impl From<PyModel> for Model<f64> {
     }
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyModel,
+    ["f", "b", "df_dx1", "df_dx2", "df_dt", "db_dx1", "db_dx2", "db_dt"]
+);
+
 #[pymethods]
 impl PyModel {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// Model(*, f, b, df_dx1=0, df_dx2=0, df_dt=0, db_dx1=0, db_dx2=0, db_dt=0). Values are
     /// checked (finite) when a controller uses them.
     #[new]
@@ -174,8 +186,19 @@ impl From<PyDisturbance> for Disturbance<f64> {
     }
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyDisturbance,
+    ["state_amp", "time_amp", "time_freq", "input_amp", "input_freq"]
+);
+
 #[pymethods]
 impl PyDisturbance {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// Disturbance(*, state_amp=0.3, time_amp=0.2, time_freq=pi, input_amp=0.1, input_freq=1.5).
     /// Raises DsmcError for a non-finite value.
     #[new]
@@ -236,8 +259,19 @@ pub struct PyInvertedPendulum {
     pub inner: InvertedPendulum<f64>,
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyInvertedPendulum,
+    ["cart_mass", "pole_mass", "half_length", "gravity", "disturbance"]
+);
+
 #[pymethods]
 impl PyInvertedPendulum {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// InvertedPendulum(*, cart_mass=1.0, pole_mass=0.1, half_length=0.5, gravity=9.8,
     /// disturbance=Disturbance.paper()). Raises DsmcError unless cart_mass > 0, pole_mass >= 0,
     /// half_length > 0 and gravity is finite.

@@ -3,6 +3,7 @@
 
 use dsmc_core::{Reference, ReferenceValues, Sine};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::{Trap, number, numbers, optional_number};
 use crate::errors::{finite, type_error, value_error};
@@ -27,8 +28,16 @@ impl From<PySine> for Sine<f64> {
     }
 }
 
+crate::pickle::pickle_by_keywords!(PySine, ["amplitude", "omega", "phase", "offset"]);
+
 #[pymethods]
 impl PySine {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// Sine(amplitude, omega=1.0, phase=0.0, offset=0.0). Raises DsmcError for a non-finite value.
     #[new]
     #[pyo3(signature = (amplitude, omega=None, phase=None, offset=None))]

@@ -5,7 +5,7 @@ use dsmc_core::{AccelerationSource, InvertedPendulum, Mode, Plant, Reference, Sa
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::convert::{integer, number, optional_integer, optional_number};
 use crate::errors::{
@@ -94,6 +94,11 @@ pub struct Simulation {
 
 #[pymethods]
 impl Simulation {
+    /// Pickling (and copy.copy, copy.deepcopy): every field, the arrays as NumPy arrays.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The number of samples.
     fn __len__(&self, py: Python<'_>) -> usize {
         numpy::PyUntypedArrayMethods::len(self.t.bind(py))
@@ -731,5 +736,65 @@ pub fn count(
     match obj.filter(|o| !o.is_none()) {
         Some(o) => integer(o, name, range).map(Some),
         None => Ok(None),
+    }
+}
+
+/// The fields of a Simulation, its pickled state.
+const FIELDS: [&str; 21] = [
+    "t",
+    "x",
+    "u",
+    "u_dot",
+    "u_dot_equivalent",
+    "u_dot_reaching",
+    "u_dot_switching",
+    "e",
+    "e_dot",
+    "acceleration",
+    "s",
+    "s_dot",
+    "sigma",
+    "chi_hat",
+    "chi_hat_dot",
+    "saturated",
+    "reference",
+    "terminal",
+    "controller",
+    "settings",
+    "windows",
+];
+
+impl crate::pickle::Pickle for Simulation {
+    /// {field: value} (see [`FIELDS`]).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        crate::pickle::attributes(object, &FIELDS)
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let item = |name: &str| state.get_item(name);
+        let simulation = Self {
+            t: item("t")?.extract()?,
+            x: item("x")?.extract()?,
+            u: item("u")?.extract()?,
+            u_dot: item("u_dot")?.extract()?,
+            u_dot_equivalent: item("u_dot_equivalent")?.extract()?,
+            u_dot_reaching: item("u_dot_reaching")?.extract()?,
+            u_dot_switching: item("u_dot_switching")?.extract()?,
+            e: item("e")?.extract()?,
+            e_dot: item("e_dot")?.extract()?,
+            acceleration: item("acceleration")?.extract()?,
+            s: item("s")?.extract()?,
+            s_dot: item("s_dot")?.extract()?,
+            sigma: item("sigma")?.extract()?,
+            chi_hat: item("chi_hat")?.extract()?,
+            chi_hat_dot: item("chi_hat_dot")?.extract()?,
+            saturated: item("saturated")?.extract()?,
+            reference: item("reference")?.extract()?,
+            terminal: item("terminal")?.extract()?,
+            controller: item("controller")?.extract()?,
+            settings: item("settings")?.extract()?,
+            windows: item("windows")?.extract()?,
+        };
+        crate::pickle::object(py, simulation)
     }
 }

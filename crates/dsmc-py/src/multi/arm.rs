@@ -6,6 +6,7 @@ use dsmc_core::nalgebra::Vector2;
 use dsmc_core::plant::{ArmDisturbance, Link};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use super::convert::{array1, array2, state, state_array, vector};
 use super::model::PyMultiModel;
@@ -71,8 +72,29 @@ impl From<PyArmDisturbance> for ArmDisturbance<f64> {
     }
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyArmDisturbance,
+    [
+        "amplitude1",
+        "amplitude2",
+        "frequency1",
+        "frequency2",
+        "viscous1",
+        "viscous2",
+        "coulomb1",
+        "coulomb2",
+        "coulomb_width"
+    ]
+);
+
 #[pymethods]
 impl PyArmDisturbance {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     #[pyo3(signature = (*, amplitude1=1.0, amplitude2=0.5, frequency1=std::f64::consts::PI, frequency2=1.5, viscous1=0.0, viscous2=0.0, coulomb1=0.0, coulomb2=0.0, coulomb_width=0.01))]
     #[allow(clippy::too_many_arguments)]
@@ -173,8 +195,30 @@ fn link(index: usize, mass: f64, length: f64, com: Option<f64>, inertia: Option<
     })
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyTwoLinkArm,
+    [
+        "mass1",
+        "length1",
+        "com1",
+        "inertia1",
+        "mass2",
+        "length2",
+        "com2",
+        "inertia2",
+        "gravity",
+        "disturbance"
+    ]
+);
+
 #[pymethods]
 impl PyTwoLinkArm {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     #[pyo3(signature = (*, mass1=1.0, length1=1.0, com1=None, inertia1=None, mass2=1.0, length2=1.0, com2=None, inertia2=None, gravity=9.81, disturbance=None))]
     #[allow(clippy::too_many_arguments)]

@@ -1,7 +1,9 @@
 //! The N-channel controller a Python loop calls once per sample, and what one step returns.
 
+use dsmc_core::multi::MultiFit;
 use dsmc_core::{Config, Controller, MultiConfig, MultiController, MultiMeasurement, Output};
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -16,6 +18,7 @@ use crate::errors::{
     value_error,
 };
 use crate::gains::PyGains;
+use crate::pickle::{ClockState, ConfigState, Pickle, TerminalState};
 
 any_of_n!(
     /// A [`MultiController`] of any supported N.
@@ -156,6 +159,17 @@ fn channel_configs(
 
 #[pymethods]
 impl PyMultiController {
+    /// Pickling (and copy.copy, copy.deepcopy): each channel's configuration and state and the
+    /// fit, checked on restore by the core's `MultiController::from_parts`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
+    /// True for the same channels in the same state.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<Self>().is_ok_and(|o| o.borrow().inner == self.inner)
+    }
+
     #[new]
     #[pyo3(signature = (gains=None, *, channels=None, terminal_time=None, switching=None, phi=None, psi=None, chi_hat0=None, chi=None, dead_zone=None, leakage=None, chi_hat_max=None, u0=None, output_limit=None, min_input_gain=None))]
     #[allow(clippy::too_many_arguments)]
@@ -333,6 +347,53 @@ impl PyMultiController {
     }
 }
 
+/// Each channel's configuration, each channel's (u, int(s), chi^), and the fit: each channel's
+/// terminal function and the clock.
+type Saved = (Vec<ConfigState>, Vec<(f64, f64, f64)>, Option<(Vec<TerminalState>, ClockState)>);
+
+impl Pickle for PyMultiController {
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let c = object.borrow();
+        let configs: Vec<ConfigState> = c.configs().iter().map(crate::pickle::config_state).collect();
+        let states: Vec<(f64, f64, f64)> =
+            c.state_values().iter().map(|s| (s.u, s.integral_s, s.chi_hat)).collect();
+        let fit = each!(&c.inner, AnyController, m => m.fit().map(|f| {
+            (f.terminal.iter().map(|l| l.coefficients()).collect::<Vec<_>>(), f.clock.parts())
+        }));
+        let saved: Saved = (configs, states, fit);
+        saved.into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (configs, states, fit): Saved = state.extract()?;
+        let n = configs.len();
+        if states.len() != n || fit.as_ref().is_some_and(|(terminal, _)| terminal.len() != n) {
+            return Err(value_error("one configuration, state and terminal function per channel"));
+        }
+        let configs = configs.into_iter().map(crate::pickle::config_from).collect::<PyResult<Vec<_>>>()?;
+        let inner = for_channels!(n, N => {
+            let channels: [Config<f64>; N] = core::array::from_fn(|i| configs[i]);
+            let states: [dsmc_core::State<f64>; N] = core::array::from_fn(|i| {
+                let (u, integral_s, chi_hat) = states[i];
+                dsmc_core::State { u, integral_s, chi_hat }
+            });
+            let fit = match fit {
+                Some((terminal, clock)) => {
+                    let mut functions = Vec::with_capacity(N);
+                    for (c, config) in terminal.into_iter().zip(&channels) {
+                        functions.push(crate::pickle::terminal_from(c, config.terminal_time)?);
+                    }
+                    let terminal = functions.try_into().map_err(|_| internal_error("one terminal function per channel"))?;
+                    Some(MultiFit { terminal, clock: crate::pickle::clock_from(clock)? })
+                }
+                None => None,
+            };
+            AnyController::from(MultiController::from_parts(MultiConfig { channels }, states, fit).map_err(core_error)?)
+        }, else return Err(unsupported_channels("channels", n)));
+        crate::pickle::object(py, Self { inner })
+    }
+}
+
 impl PyMultiController {
     /// Each channel's Config.
     fn configs(&self) -> Vec<Config<f64>> {
@@ -398,6 +459,27 @@ pub struct MultiStepOutput {
     outputs: Vec<Output<f64>>,
 }
 
+impl Pickle for MultiStepOutput {
+    /// Per channel, the state of its StepOutput: (the 17 numbers, saturated).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let channels: Vec<([f64; 17], bool)> =
+            object.get().outputs.iter().map(|&o| StepOutput::from(o).values()).collect();
+        channels.into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let channels: Vec<([f64; 17], bool)> = state.extract()?;
+        if !supported(channels.len()) {
+            return Err(unsupported_channels("channels", channels.len()));
+        }
+        let outputs = channels
+            .into_iter()
+            .map(|(n, saturated)| StepOutput::from_numbers(n, saturated).output())
+            .collect();
+        crate::pickle::object(py, Self { outputs })
+    }
+}
+
 impl MultiStepOutput {
     fn column<'py>(&self, py: Python<'py>, f: fn(&Output<f64>) -> f64) -> Bound<'py, PyArray1<f64>> {
         self.outputs.iter().map(f).collect::<Vec<f64>>().into_pyarray(py)
@@ -430,6 +512,11 @@ const FIELDS: [Field; 17] = [
 
 #[pymethods]
 impl MultiStepOutput {
+    /// Pickling (and copy.copy, copy.deepcopy): each channel's outputs as StepOutput's.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The controls to hold until the next step: u(t + dt), each clamped to its output limit.
     #[getter]
     fn u<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

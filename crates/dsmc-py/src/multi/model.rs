@@ -4,6 +4,7 @@ use dsmc_core::MultiModel;
 use dsmc_core::nalgebra::{SMatrix, SVector};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use super::convert::{array1, array2, array3, length, matrices, matrix, vector};
 use super::{any_of_n, each, for_channels, same};
@@ -74,8 +75,19 @@ fn build<const N: usize>(
     })
 }
 
+crate::pickle::pickle_by_keywords!(
+    PyMultiModel,
+    ["f", "b", "df_dx1", "df_dx2", "df_dt", "db_dx1", "db_dx2", "db_dt"]
+);
+
 #[pymethods]
 impl PyMultiModel {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     #[pyo3(signature = (*, f, b, df_dx1=None, df_dx2=None, df_dt=None, db_dx1=None, db_dx2=None, db_dt=None))]
     #[allow(clippy::too_many_arguments)]

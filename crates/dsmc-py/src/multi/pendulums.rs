@@ -6,6 +6,7 @@ use dsmc_core::nalgebra::{SMatrix, SVector};
 use dsmc_core::{InvertedPendulum, Model, MultiModel, MultiPlant, Plant};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use super::convert::{array1, state, state_array, vector};
 use super::model::PyMultiModel;
@@ -73,8 +74,16 @@ impl PyDecoupledPendulums {
     }
 }
 
+crate::pickle::pickle_by_keywords!(PyDecoupledPendulums, ["pendulums"]);
+
 #[pymethods]
 impl PyDecoupledPendulums {
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords, checked on restore
+    /// by the constructor.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     #[new]
     fn new(pendulums: &Bound<'_, PyAny>) -> PyResult<Self> {
         let expected = "a sequence of InvertedPendulum";

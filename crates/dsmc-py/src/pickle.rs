@@ -1,0 +1,199 @@
+//! Pickling and copying of every class. `__reduce__` gives `(dsmc._dsmc._restore, (class name,
+//! state))`, the state plain Python data (numbers, strings, tuples, lists, NumPy arrays), so that
+//! a pickle holds no Rust layout; `_restore` rebuilds the object through the checks its
+//! constructor makes (the core's `from_parts` and `with_parts` for a running state), so that a
+//! tampered pickle raises DsmcError and never makes an object the constructors could not.
+//! `copy.copy` and `copy.deepcopy` go through the same `__reduce__`: one path to test.
+
+use dsmc_core::{Adaptation, Clock, Config, DriftGuard, Fit, Gains, Switching, TerminalFunction};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use pyo3::{PyClass, PyClassInitializer, intern};
+
+use crate::errors::{DsmcError, value_error};
+
+/// A class that pickles: its state as plain Python data, and the object from it, validated.
+pub trait Pickle: PyClass {
+    /// The state: what the object needs to be rebuilt exactly, as plain data.
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>>;
+
+    /// The object from a `state`, checked as the constructor checks its arguments. An error here
+    /// may be of any kind: `_restore` reports it as a DsmcError.
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>>;
+}
+
+/// `__reduce__` of a [`Pickle`] class: `(_restore, (class name, state))`.
+pub fn reduce<'py, T: Pickle>(object: &Bound<'py, T>) -> PyResult<Bound<'py, PyTuple>> {
+    let py = object.py();
+    // Looked up in the module (not wrapped anew) so that pickle finds it as dsmc._dsmc._restore.
+    let restore = py.import(intern!(py, "dsmc._dsmc"))?.getattr(intern!(py, "_restore"))?;
+    (restore, (T::NAME, T::state(object)?)).into_pyobject(py)
+}
+
+/// The attributes `names` of `object` as a dict {name: value}: the state of a class whose
+/// constructor takes them as keywords, or of a record of results.
+pub fn attributes<'py, T: PyClass>(object: &Bound<'py, T>, names: &[&str]) -> PyResult<Bound<'py, PyAny>> {
+    let state = PyDict::new(object.py());
+    for name in names {
+        state.set_item(name, object.as_any().getattr(name)?)?;
+    }
+    Ok(state.into_any())
+}
+
+/// The object of such a class from that state: the class called with it, so that every check of
+/// the constructor applies.
+pub fn construct<'py, T: PyClass>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    T::type_object(py).call((), Some(state.cast::<PyDict>()?))
+}
+
+/// A new Python object holding `value` (a state restored), as `Pickle::restore` returns it.
+pub fn object<'py, T: PyClass + Into<PyClassInitializer<T>>>(
+    py: Python<'py>,
+    value: T,
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(Bound::new(py, value)?.into_any())
+}
+
+/// [`Pickle`] for a frozen class whose constructor takes its getters (listed) as keywords.
+macro_rules! pickle_by_keywords {
+    ($class:ty, [$($name:literal),* $(,)?]) => {
+        impl $crate::pickle::Pickle for $class {
+            fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+                $crate::pickle::attributes(object, &[$($name),*])
+            }
+
+            fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                $crate::pickle::construct::<Self>(py, state)
+            }
+        }
+    };
+}
+pub(crate) use pickle_by_keywords;
+
+/// A [`Config`] as plain data: (gains kp, ki, kd, g1, g2, gamma, kappa, eta; T; phi, None for sign
+/// switching; (psi, None for a fixed chi; chi^(0) or chi; dead zone; leakage; chi^ bound); u0;
+/// output limit; min |b|).
+pub type ConfigState =
+    ([f64; 8], f64, Option<f64>, (Option<f64>, f64, f64, f64, Option<f64>), f64, Option<f64>, f64);
+
+pub fn config_state(c: &Config<f64>) -> ConfigState {
+    let g = c.gains;
+    let phi = match c.switching {
+        Switching::Saturation { phi } => Some(phi),
+        Switching::Sign => None,
+    };
+    let adaptation = match c.adaptation {
+        Adaptation::Adaptive { psi, chi_hat0, guard } => {
+            (Some(psi), chi_hat0, guard.dead_zone, guard.leakage, guard.max)
+        }
+        Adaptation::Fixed { chi } => (None, chi, 0.0, 0.0, None),
+    };
+    let gains = [g.kp, g.ki, g.kd, g.g1, g.g2, g.gamma, g.kappa, g.eta];
+    (gains, c.terminal_time, phi, adaptation, c.u0, c.output_limit, c.min_input_gain)
+}
+
+/// The [`Config`] of a [`ConfigState`], not yet validated (the controllers' `from_parts` do).
+pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
+    let (
+        [kp, ki, kd, g1, g2, gamma, kappa, eta],
+        terminal_time,
+        phi,
+        adaptation,
+        u0,
+        output_limit,
+        min_input_gain,
+    ) = state;
+    let adaptation = match adaptation {
+        (Some(psi), chi_hat0, dead_zone, leakage, max) => {
+            Adaptation::Adaptive { psi, chi_hat0, guard: DriftGuard { dead_zone, leakage, max } }
+        }
+        (None, chi, 0.0, 0.0, None) => Adaptation::Fixed { chi },
+        (None, ..) => return Err(value_error("a fixed chi has no drift guard")),
+    };
+    Ok(Config {
+        gains: Gains { kp, ki, kd, g1, g2, gamma, kappa, eta },
+        switching: phi.map_or(Switching::Sign, |phi| Switching::Saturation { phi }),
+        adaptation,
+        terminal_time,
+        u0,
+        output_limit,
+        min_input_gain,
+    })
+}
+
+/// A terminal function as plain data: its coefficients c0 .. c5 (its T is the configuration's).
+pub type TerminalState = [f64; 6];
+
+/// A clock as plain data: tau and the compensation of its sum.
+pub type ClockState = (f64, f64);
+
+pub fn terminal_from(c: TerminalState, terminal_time: f64) -> PyResult<TerminalFunction<f64>> {
+    TerminalFunction::from_coefficients(c, terminal_time).map_err(crate::errors::core_error)
+}
+
+pub fn clock_from((tau, carry): ClockState) -> PyResult<Clock<f64>> {
+    Clock::from_parts(tau, carry).map_err(crate::errors::core_error)
+}
+
+/// A scalar controller's fit as plain data.
+pub fn fit_state(fit: &Fit<f64>) -> (TerminalState, ClockState) {
+    (fit.terminal.coefficients(), fit.clock.parts())
+}
+
+pub fn fit_from((c, clock): (TerminalState, ClockState), terminal_time: f64) -> PyResult<Fit<f64>> {
+    Ok(Fit { terminal: terminal_from(c, terminal_time)?, clock: clock_from(clock)? })
+}
+
+/// The object of class `T` from `state`, any failure a DsmcError naming the class.
+fn restored<T: Pickle>(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    let object = T::restore(py, state).map_err(|error| {
+        let why = if error.is_instance_of::<DsmcError>(py) {
+            error.value(py).to_string()
+        } else {
+            format!("not the state of a {} ({error})", T::NAME)
+        };
+        value_error(format!("cannot unpickle a {}: {why}", T::NAME))
+    })?;
+    Ok(object.unbind())
+}
+
+/// Rebuilds a pickled dsmc object from its class name and state (what `__reduce__` gives).
+#[pyfunction]
+pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    use crate::baselines::{PyPid, PySmc, PySuperTwisting};
+    use crate::controller::{ControllerState, PyController, StepOutput};
+    use crate::multi::{arm, controller, model, pendulums, simulate};
+    use crate::{estimator, gains, metrics, noise, plant, reference};
+    macro_rules! by_name {
+        ($($class:ty),* $(,)?) => {
+            $(if name == <$class as PyClass>::NAME {
+                return restored::<$class>(py, state);
+            })*
+        };
+    }
+    by_name!(
+        PyController,
+        ControllerState,
+        StepOutput,
+        PySmc,
+        PySuperTwisting,
+        PyPid,
+        estimator::PyEstimator,
+        gains::PyGains,
+        metrics::PyMetrics,
+        noise::PyMeasurementNoise,
+        plant::PyModel,
+        plant::PyDisturbance,
+        plant::PyInvertedPendulum,
+        reference::PySine,
+        crate::simulate::Simulation,
+        arm::PyArmDisturbance,
+        arm::PyTwoLinkArm,
+        controller::PyMultiController,
+        controller::MultiStepOutput,
+        model::PyMultiModel,
+        pendulums::PyDecoupledPendulums,
+        simulate::MultiSimulation,
+    );
+    Err(value_error(format!("cannot unpickle a {name:?}: not a dsmc class")))
+}
