@@ -1,13 +1,13 @@
 """Many closed loops at once: every controller on every plant, reduced to metrics as it goes.
 
 ``sweep`` runs the whole grid in this process (the built-in pendulums in parallel in Rust,
-plants written in Python one after another), or, given ``executor=`` (any
+plants written in Python one after another, as they need the GIL), or, given ``executor=`` (any
 ``concurrent.futures.Executor``), splits the plants into chunks that each run the local sweep on
-a worker. An executor in other processes (a ``ProcessPoolExecutor``, a Dask cluster's
-``client.get_executor()``) needs every argument to pickle, which the binding's objects do not
-do yet ("cannot pickle 'dsmc.Controller' object"): today that leaves thread pools, which help
-plants written in Python only as far as they release the GIL. Each run is a function of its own inputs (the noise of plant j is drawn from seed + j
-whatever chunk it lands in), so the result is the same bit for bit however the work is split.
+a worker. Every dsmc object pickles, so the executor may run in other processes or machines (a
+``ProcessPoolExecutor``, a Dask cluster's ``client.get_executor()``): that is how plants written
+in Python use many cores (define their class at module level, so that it pickles). Each run is a
+function of its own inputs (the noise of plant j is drawn from seed + j whatever chunk it lands
+in), so the result is the same bit for bit however the work is split.
 """
 
 from __future__ import annotations
@@ -146,8 +146,9 @@ def sweep(
     `threads`: worker threads for the pendulums (None: one per core; 1: in order on one thread).
     `executor`: run the plants in `chunks` pieces (default: 4 per worker the executor reports,
     else 8) on this `concurrent.futures.Executor` and put the pieces together: the same result,
-    bit for bit, as a local run (an executor in other processes needs every argument to pickle,
-    which dsmc's objects do not yet). `progress`:
+    bit for bit, as a local run (an executor in other processes needs every argument to pickle:
+    dsmc's objects do, a Python plant or reference must be importable, e.g. defined at module
+    level). `progress`:
     None or a callable progress(done, total), called about every 50 ms locally, or as each chunk
     completes with an executor; an exception it raises (or Ctrl-C) stops the sweep and is raised
     here (pending chunks are cancelled). Raises DsmcError for invalid settings.
