@@ -1,0 +1,93 @@
+"""Sweep speed: runs per second of the robustness study's grid, locally and on a Dask cluster.
+
+Run by hand, not by the tests, with a release build of dsmc and dask[distributed]:
+
+    python3 -m venv /tmp/sweepvenv && /tmp/sweepvenv/bin/pip install ".[dask]"
+    /tmp/sweepvenv/bin/python benches/sweep_speed.py
+
+The grid is ``python -m dsmc robustness``'s: every controller of ``compare`` (the paper's, the
+baselines) on pendulums drawn with masses and length within +-30 % and the disturbance scaled by
+0..3 (seed 0), the paper's pendulum as the model, 10 s sampled at 1 kHz, metrics only. Timed, in
+one process, one after the other:
+
+- ``sweep(..., threads=1)`` and ``sweep(..., threads=2)``: the local sweep (rayon threads);
+- ``sweep(..., executor=client.get_executor(), threads=1)`` on a
+  ``LocalCluster(n_workers=2, threads_per_worker=1, processes=True)``: the grid cut into chunks
+  (``--chunks``), each a one-thread local sweep in a worker process, pickled there and back. The
+  cluster is started once, before timing (its start-up is printed apart), and one untimed sweep
+  warms the workers (imports).
+
+Each configuration is checked to give the local result bit for bit before it is timed. Timing is
+``time.perf_counter`` around each sweep, ``--repeats`` times; the table gives the median and the
+range. On a shared machine the numbers move with the load: compare rows of one invocation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import dsmc
+from dsmc.studies import robustness
+from dsmc.studies.compare import CONTROLLERS
+
+
+def grid(runs: int):
+    """The robustness study's controllers and `runs` drawn pendulums, and sweep's keywords."""
+    settings = robustness.RobustnessSettings(runs=runs)
+    controllers = [c.make(settings.compare_settings()) for c in CONTROLLERS]
+    plants = robustness.plants(robustness.sample(settings))
+    options = dict(
+        horizon=settings.horizon, dt=settings.dt, model=dsmc.InvertedPendulum.paper(), mode=settings.mode,
+        acceleration=settings.acceleration, after=settings.after, band=settings.band, cutoff_hz=settings.cutoff_hz,
+    )
+    return controllers, plants, options
+
+
+def timed(run, repeats: int) -> list[float]:
+    seconds = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        seconds.append(time.perf_counter() - start)
+    return seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runs", type=int, default=100, help="pendulums drawn (runs = controllers x pendulums)")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--chunks", type=int, default=8, help="chunks of the grid on the cluster")
+    args = parser.parse_args()
+
+    controllers, plants, options = grid(args.runs)
+    total = len(controllers) * len(plants)
+    sweep = lambda **kw: dsmc.sweep(controllers, plants, dsmc.Sine.paper(), (0.5, -1.0), **options, **kw)  # noqa: E731
+    local = sweep(threads=1)
+    rows = [("local sweep, threads=1", lambda: sweep(threads=1)), ("local sweep, threads=2", lambda: sweep(threads=2))]
+    assert sweep(threads=2) == local
+
+    from distributed import Client, LocalCluster
+
+    start = time.perf_counter()
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    client = Client(cluster)
+    startup = time.perf_counter() - start
+    with cluster, client:
+        executor = client.get_executor()
+        on_cluster = lambda: sweep(executor=executor, chunks=args.chunks, threads=1)  # noqa: E731
+        assert on_cluster() == local  # also warms the workers
+        rows.append((f"LocalCluster, 2 workers x 1 thread, {args.chunks} chunks", on_cluster))
+        results = [(name, timed(run, args.repeats)) for name, run in rows]
+
+    print(f"{len(controllers)} controllers x {len(plants)} pendulums = {total} runs of 10 s at 1 kHz, metrics only; "
+          f"{args.repeats} repeats; cluster start-up {startup:.1f} s (not timed below)")
+    print(f"{'configuration':<48} {'median s':>9} {'runs/s':>9}  range runs/s")
+    for name, seconds in results:
+        median = statistics.median(seconds)
+        print(f"{name:<48} {median:>9.3f} {total / median:>9.0f}  {total / max(seconds):.0f} .. {total / min(seconds):.0f}")
+
+
+if __name__ == "__main__":
+    main()
