@@ -11,7 +11,7 @@ baselines) on pendulums drawn with masses and length within +-30 % and the distu
 one process, one after the other:
 
 - ``sweep(..., threads=1)`` and ``sweep(..., threads=2)``: the local sweep (rayon threads);
-- ``sweep(..., executor=client.get_executor(), threads=1)`` on a
+- ``sweep(..., executor=client.get_executor(pure=False), threads=1)`` on a
   ``LocalCluster(n_workers=2, threads_per_worker=1, processes=True)``: the grid cut into chunks
   (``--chunks``), each a one-thread local sweep in a worker process, pickled there and back. The
   cluster is started once, before timing (its start-up is printed apart), and one untimed sweep
@@ -75,7 +75,9 @@ def main() -> None:
     client = Client(cluster)
     startup = time.perf_counter() - start
     with cluster, client:
-        executor = client.get_executor()
+        # pure=False: Dask would otherwise recognise a repeat's chunks (same pickled arguments, so
+        # the same keys) and hand back the results it still holds, timing nothing.
+        executor = client.get_executor(pure=False)
         on_cluster = lambda: sweep(executor=executor, chunks=args.chunks, threads=1)  # noqa: E731
         assert on_cluster() == local  # also warms the workers
         rows.append((f"LocalCluster, 2 workers x 1 thread, {args.chunks} chunks", on_cluster))

@@ -24,7 +24,8 @@ wrong type, also a ``TypeError``).
 Beyond the paper: the baselines ``Smc``, ``SuperTwisting`` and ``Pid`` run through the same
 ``simulate``; ``MeasurementNoise`` feeds any controller a noisy state; ``metrics`` scores a run
 (tracking, control effort, chattering); ``sweep`` runs many controllers on many plants in
-parallel. The studies built on them (``python -m dsmc paper``, ``arm``, ``compare``,
+parallel, also on other processes or a Dask cluster (``executor=``): every dsmc object pickles
+and deep-copies with its state. The studies built on them (``python -m dsmc paper``, ``arm``, ``compare``,
 ``robustness``, ...) are the modules of ``dsmc.studies``; ``dsmc.cli`` is their command line.
 """
 
