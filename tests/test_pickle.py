@@ -322,8 +322,9 @@ TAMPERED = [
     # Records of results: the types are checked.
     (EXAMPLES[dsmc.Simulation][0], ("t",), "not an array", "not the state of a Simulation"),
     (EXAMPLES[dsmc.MultiSimulation][0], ("x1",), np.zeros(3), "not the state of a MultiSimulation"),
-    (EXAMPLES[dsmc.Metrics][0], (0, 0), "a", "not the state of a Metrics"),
-    (EXAMPLES[dsmc.StepOutput][0], (0,), [1.0] * 16, "not the state of a StepOutput"),
+    (EXAMPLES[dsmc.Metrics][0], ("iae",), "a", "not the state of a Metrics"),
+    (EXAMPLES[dsmc.StepOutput][0], ("saturated",), None, "not the state of a StepOutput"),
+    (EXAMPLES[dsmc.MultiStepOutput][0], (), [SINE], "not the state of a MultiStepOutput"),
     (EXAMPLES[dsmc.MultiStepOutput][0], (), [], "channels"),
     (EXAMPLES[dsmc.ControllerState][0], (), (1.0, 2.0), "not the state of a ControllerState"),
 ]

@@ -382,18 +382,7 @@ pub struct ControllerState {
     chi_hat: f64,
 }
 
-impl Pickle for ControllerState {
-    /// (u, int(s), chi^).
-    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        let s = object.get();
-        (s.u, s.integral_s, s.chi_hat).into_bound_py_any(object.py())
-    }
-
-    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let (u, integral_s, chi_hat) = state.extract()?;
-        crate::pickle::object(py, Self { u, integral_s, chi_hat })
-    }
-}
+crate::pickle::pickle_record!(ControllerState, [u, integral_s, chi_hat]);
 
 impl From<State<f64>> for ControllerState {
     fn from(s: State<f64>) -> Self {
@@ -509,24 +498,31 @@ impl StepOutput {
     }
 }
 
-impl Pickle for StepOutput {
-    /// (the 17 numbers in the order of `as_dict`, saturated).
-    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        object.get().values().into_bound_py_any(object.py())
-    }
-
-    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let (numbers, saturated): ([f64; 17], bool) = state.extract()?;
-        crate::pickle::object(py, Self::from_numbers(numbers, saturated))
-    }
-}
+crate::pickle::pickle_record!(
+    StepOutput,
+    [
+        u,
+        u_dot,
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e,
+        e_dot,
+        acceleration,
+        l,
+        l_dot,
+        l_ddot,
+        l_dddot,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+    ]
+);
 
 impl StepOutput {
-    /// The numbers of [`StepOutput::numbers`] and `saturated`.
-    pub fn values(&self) -> ([f64; 17], bool) {
-        (self.numbers().map(|(_, v)| v), self.saturated)
-    }
-
     /// The core's output these fields hold.
     pub fn output(&self) -> Output<f64> {
         Output {
@@ -553,50 +549,7 @@ impl StepOutput {
         }
     }
 
-    /// The step output of the numbers of [`StepOutput::numbers`] and `saturated`.
-    pub fn from_numbers(n: [f64; 17], saturated: bool) -> Self {
-        let [
-            u,
-            u_dot,
-            u_dot_equivalent,
-            u_dot_reaching,
-            u_dot_switching,
-            e,
-            e_dot,
-            acceleration,
-            l,
-            l_dot,
-            l_ddot,
-            l_dddot,
-            s,
-            s_dot,
-            sigma,
-            chi_hat,
-            chi_hat_dot,
-        ] = n;
-        Self {
-            u,
-            u_dot,
-            u_dot_equivalent,
-            u_dot_reaching,
-            u_dot_switching,
-            e,
-            e_dot,
-            acceleration,
-            l,
-            l_dot,
-            l_ddot,
-            l_dddot,
-            s,
-            s_dot,
-            sigma,
-            chi_hat,
-            chi_hat_dot,
-            saturated,
-        }
-    }
-
-    pub fn numbers(&self) -> [(&'static str, f64); 17] {
+    fn numbers(&self) -> [(&'static str, f64); 17] {
         [
             ("u", self.u),
             ("u_dot", self.u_dot),

@@ -45,7 +45,7 @@ impl From<PyGains> for Gains<f64> {
     }
 }
 
-crate::pickle::pickle_by_keywords!(PyGains, ["kp", "ki", "kd", "g1", "g2", "gamma", "kappa", "eta"]);
+crate::pickle::pickle_by_keywords!(PyGains, [kp, ki, kd, g1, g2, gamma, kappa, eta]);
 
 #[pymethods]
 impl PyGains {

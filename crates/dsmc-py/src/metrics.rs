@@ -1,7 +1,6 @@
 //! Performance and chattering metrics of a finished run (the core's `metrics`).
 
 use dsmc_core::metrics::{Metrics, MetricsOptions};
-use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -52,35 +51,21 @@ impl From<Metrics<f64>> for PyMetrics {
     }
 }
 
-impl crate::pickle::Pickle for PyMetrics {
-    /// (iae, ise, itae, rms_after, max_after, settling_time, control_energy, max_abs_u,
-    /// total_variation_u, high_frequency_energy_u).
-    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        let m = object.get();
-        let [iae, ise, itae, rms_after, max_after, control_energy, max_abs_u, total_variation_u, high] =
-            m.numbers().map(|(_, v)| v);
-        let state = (iae, ise, itae, rms_after, max_after, m.settling_time);
-        (state, (control_energy, max_abs_u, total_variation_u, high)).into_bound_py_any(object.py())
-    }
-
-    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let ((iae, ise, itae, rms_after, max_after, settling_time), rest) = state.extract()?;
-        let (control_energy, max_abs_u, total_variation_u, high_frequency_energy_u) = rest;
-        let m = Self {
-            iae,
-            ise,
-            itae,
-            rms_after,
-            max_after,
-            settling_time,
-            control_energy,
-            max_abs_u,
-            total_variation_u,
-            high_frequency_energy_u,
-        };
-        crate::pickle::object(py, m)
-    }
-}
+crate::pickle::pickle_record!(
+    PyMetrics,
+    [
+        iae,
+        ise,
+        itae,
+        rms_after,
+        max_after,
+        settling_time,
+        control_energy,
+        max_abs_u,
+        total_variation_u,
+        high_frequency_energy_u,
+    ]
+);
 
 impl PyMetrics {
     /// The fields that are always numbers, in declaration order.

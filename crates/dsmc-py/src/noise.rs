@@ -52,7 +52,7 @@ impl PyMeasurementNoise {
     }
 }
 
-crate::pickle::pickle_by_keywords!(PyMeasurementNoise, ["x1", "x2", "acceleration", "quantization", "seed"]);
+crate::pickle::pickle_by_keywords!(PyMeasurementNoise, [x1, x2, acceleration, quantization, seed]);
 
 #[pymethods]
 impl PyMeasurementNoise {

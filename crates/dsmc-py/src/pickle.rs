@@ -56,10 +56,10 @@ pub fn object<'py, T: PyClass + Into<PyClassInitializer<T>>>(
 
 /// [`Pickle`] for a frozen class whose constructor takes its getters (listed) as keywords.
 macro_rules! pickle_by_keywords {
-    ($class:ty, [$($name:literal),* $(,)?]) => {
+    ($class:ty, [$($name:ident),* $(,)?]) => {
         impl $crate::pickle::Pickle for $class {
             fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-                $crate::pickle::attributes(object, &[$($name),*])
+                $crate::pickle::attributes(object, &[$(stringify!($name)),*])
             }
 
             fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
@@ -69,6 +69,24 @@ macro_rules! pickle_by_keywords {
     };
 }
 pub(crate) use pickle_by_keywords;
+
+/// [`Pickle`] for a record of results whose fields (every one listed, each a getter of the same
+/// name) are its state: restored field by field, each of its type.
+macro_rules! pickle_record {
+    ($class:ty, [$($field:ident),* $(,)?]) => {
+        impl $crate::pickle::Pickle for $class {
+            fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+                $crate::pickle::attributes(object, &[$(stringify!($field)),*])
+            }
+
+            fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+                let record = Self { $($field: state.get_item(stringify!($field))?.extract()?),* };
+                $crate::pickle::object(py, record)
+            }
+        }
+    };
+}
+pub(crate) use pickle_record;
 
 /// A [`Config`] as plain data: (gains kp, ki, kd, g1, g2, gamma, kappa, eta; T; phi, None for sign
 /// switching; (psi, None for a fixed chi; chi^(0) or chi; dead zone; leakage; chi^ bound); u0;

@@ -73,10 +73,7 @@ impl From<PyModel> for Model<f64> {
     }
 }
 
-crate::pickle::pickle_by_keywords!(
-    PyModel,
-    ["f", "b", "df_dx1", "df_dx2", "df_dt", "db_dx1", "db_dx2", "db_dt"]
-);
+crate::pickle::pickle_by_keywords!(PyModel, [f, b, df_dx1, df_dx2, df_dt, db_dx1, db_dx2, db_dt]);
 
 #[pymethods]
 impl PyModel {
@@ -186,10 +183,7 @@ impl From<PyDisturbance> for Disturbance<f64> {
     }
 }
 
-crate::pickle::pickle_by_keywords!(
-    PyDisturbance,
-    ["state_amp", "time_amp", "time_freq", "input_amp", "input_freq"]
-);
+crate::pickle::pickle_by_keywords!(PyDisturbance, [state_amp, time_amp, time_freq, input_amp, input_freq]);
 
 #[pymethods]
 impl PyDisturbance {
@@ -261,7 +255,7 @@ pub struct PyInvertedPendulum {
 
 crate::pickle::pickle_by_keywords!(
     PyInvertedPendulum,
-    ["cart_mass", "pole_mass", "half_length", "gravity", "disturbance"]
+    [cart_mass, pole_mass, half_length, gravity, disturbance]
 );
 
 #[pymethods]

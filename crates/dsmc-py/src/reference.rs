@@ -28,7 +28,7 @@ impl From<PySine> for Sine<f64> {
     }
 }
 
-crate::pickle::pickle_by_keywords!(PySine, ["amplitude", "omega", "phase", "offset"]);
+crate::pickle::pickle_by_keywords!(PySine, [amplitude, omega, phase, offset]);
 
 #[pymethods]
 impl PySine {

@@ -739,62 +739,29 @@ pub fn count(
     }
 }
 
-/// The fields of a Simulation, its pickled state.
-const FIELDS: [&str; 21] = [
-    "t",
-    "x",
-    "u",
-    "u_dot",
-    "u_dot_equivalent",
-    "u_dot_reaching",
-    "u_dot_switching",
-    "e",
-    "e_dot",
-    "acceleration",
-    "s",
-    "s_dot",
-    "sigma",
-    "chi_hat",
-    "chi_hat_dot",
-    "saturated",
-    "reference",
-    "terminal",
-    "controller",
-    "settings",
-    "windows",
-];
-
-impl crate::pickle::Pickle for Simulation {
-    /// {field: value} (see [`FIELDS`]).
-    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        crate::pickle::attributes(object, &FIELDS)
-    }
-
-    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let item = |name: &str| state.get_item(name);
-        let simulation = Self {
-            t: item("t")?.extract()?,
-            x: item("x")?.extract()?,
-            u: item("u")?.extract()?,
-            u_dot: item("u_dot")?.extract()?,
-            u_dot_equivalent: item("u_dot_equivalent")?.extract()?,
-            u_dot_reaching: item("u_dot_reaching")?.extract()?,
-            u_dot_switching: item("u_dot_switching")?.extract()?,
-            e: item("e")?.extract()?,
-            e_dot: item("e_dot")?.extract()?,
-            acceleration: item("acceleration")?.extract()?,
-            s: item("s")?.extract()?,
-            s_dot: item("s_dot")?.extract()?,
-            sigma: item("sigma")?.extract()?,
-            chi_hat: item("chi_hat")?.extract()?,
-            chi_hat_dot: item("chi_hat_dot")?.extract()?,
-            saturated: item("saturated")?.extract()?,
-            reference: item("reference")?.extract()?,
-            terminal: item("terminal")?.extract()?,
-            controller: item("controller")?.extract()?,
-            settings: item("settings")?.extract()?,
-            windows: item("windows")?.extract()?,
-        };
-        crate::pickle::object(py, simulation)
-    }
-}
+crate::pickle::pickle_record!(
+    Simulation,
+    [
+        t,
+        x,
+        u,
+        u_dot,
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e,
+        e_dot,
+        acceleration,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+        reference,
+        terminal,
+        controller,
+        settings,
+        windows,
+    ]
+);

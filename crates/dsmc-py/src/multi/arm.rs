@@ -74,17 +74,7 @@ impl From<PyArmDisturbance> for ArmDisturbance<f64> {
 
 crate::pickle::pickle_by_keywords!(
     PyArmDisturbance,
-    [
-        "amplitude1",
-        "amplitude2",
-        "frequency1",
-        "frequency2",
-        "viscous1",
-        "viscous2",
-        "coulomb1",
-        "coulomb2",
-        "coulomb_width"
-    ]
+    [amplitude1, amplitude2, frequency1, frequency2, viscous1, viscous2, coulomb1, coulomb2, coulomb_width]
 );
 
 #[pymethods]
@@ -197,18 +187,7 @@ fn link(index: usize, mass: f64, length: f64, com: Option<f64>, inertia: Option<
 
 crate::pickle::pickle_by_keywords!(
     PyTwoLinkArm,
-    [
-        "mass1",
-        "length1",
-        "com1",
-        "inertia1",
-        "mass2",
-        "length2",
-        "com2",
-        "inertia2",
-        "gravity",
-        "disturbance"
-    ]
+    [mass1, length1, com1, inertia1, mass2, length2, com2, inertia2, gravity, disturbance]
 );
 
 #[pymethods]

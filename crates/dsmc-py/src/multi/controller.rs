@@ -460,23 +460,18 @@ pub struct MultiStepOutput {
 }
 
 impl Pickle for MultiStepOutput {
-    /// Per channel, the state of its StepOutput: (the 17 numbers, saturated).
+    /// Each channel's StepOutput.
     fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        let channels: Vec<([f64; 17], bool)> =
-            object.get().outputs.iter().map(|&o| StepOutput::from(o).values()).collect();
+        let channels: Vec<StepOutput> = object.get().outputs.iter().map(|&o| o.into()).collect();
         channels.into_bound_py_any(object.py())
     }
 
     fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let channels: Vec<([f64; 17], bool)> = state.extract()?;
+        let channels: Vec<Bound<'py, StepOutput>> = state.extract()?;
         if !supported(channels.len()) {
             return Err(unsupported_channels("channels", channels.len()));
         }
-        let outputs = channels
-            .into_iter()
-            .map(|(n, saturated)| StepOutput::from_numbers(n, saturated).output())
-            .collect();
-        crate::pickle::object(py, Self { outputs })
+        crate::pickle::object(py, Self { outputs: channels.iter().map(|o| o.get().output()).collect() })
     }
 }
 

@@ -75,10 +75,7 @@ fn build<const N: usize>(
     })
 }
 
-crate::pickle::pickle_by_keywords!(
-    PyMultiModel,
-    ["f", "b", "df_dx1", "df_dx2", "df_dt", "db_dx1", "db_dx2", "db_dt"]
-);
+crate::pickle::pickle_by_keywords!(PyMultiModel, [f, b, df_dx1, df_dx2, df_dt, db_dx1, db_dx2, db_dt]);
 
 #[pymethods]
 impl PyMultiModel {

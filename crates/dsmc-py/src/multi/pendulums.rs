@@ -74,7 +74,7 @@ impl PyDecoupledPendulums {
     }
 }
 
-crate::pickle::pickle_by_keywords!(PyDecoupledPendulums, ["pendulums"]);
+crate::pickle::pickle_by_keywords!(PyDecoupledPendulums, [pendulums]);
 
 #[pymethods]
 impl PyDecoupledPendulums {
