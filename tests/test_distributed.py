@@ -5,7 +5,11 @@ in Python (defined at module level, so that they pickle) included."""
 from __future__ import annotations
 
 import importlib.util
+import re
+import subprocess
+import sys
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import pytest
 
@@ -60,3 +64,25 @@ def test_a_dask_local_cluster_gives_the_local_result_bit_for_bit():
         executor = client.get_executor()
         for chunks in (None, 3):
             assert swept(executor=executor, chunks=chunks) == local, chunks
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="dask.distributed is not installed")
+def test_the_readme_campaign_runs_on_a_local_cluster(tmp_path):
+    """The README's million-run example as written, on a LocalCluster and 4 x 40 runs."""
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = readme.split("### A million-run campaign on a Dask cluster\n", 1)[1]
+    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+    small = {
+        'Client("tcp://scheduler:8786")': "Client(LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None))",
+        "runs=250_000": "runs=40",
+        "chunks=2_000": "chunks=8",
+    }
+    for old, new in small.items():
+        assert old in code, old
+        code = code.replace(old, new)
+    script = tmp_path / "campaign.py"  # a file, not -c: the workers' processes import __main__
+    script.write_text(f"if __name__ == '__main__':\n    exec({code!r})\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, check=True, timeout=300)
+    shares = re.search(r"share within 0.02 rad after 2 s: \[(.*)\]", out.stdout).group(1).split()
+    assert len(shares) == 4 and all(0.0 <= float(s) <= 1.0 for s in shares)
+    assert "160/160" in out.stdout
