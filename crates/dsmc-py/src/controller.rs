@@ -4,14 +4,16 @@ use dsmc_core::{
     Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, Output, ReferenceValues,
     State, Switching,
 };
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::config_args::{ConfigArgs, KEYWORDS, defaults};
 use crate::convert::{number, numbers, optional_number};
 use crate::errors::{conflict_error, core_error};
 use crate::estimator::PyEstimator;
 use crate::gains::PyGains;
+use crate::pickle::{ClockState, ConfigState, Pickle, TerminalState};
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;
 
@@ -232,12 +234,9 @@ impl PyController {
         self.clone()
     }
 
-    fn __copy__(&self) -> Self {
-        self.clone()
-    }
-
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -392,6 +391,27 @@ impl PyController {
     }
 }
 
+impl Pickle for PyController {
+    /// (configuration, (u, int(s), chi^), fit or None), restored by `Controller::from_parts`.
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let c = object.borrow().inner;
+        let s = c.state();
+        let fit = c.fit().map(|f| crate::pickle::fit_state(&f));
+        (crate::pickle::config_state(c.config()), (s.u, s.integral_s, s.chi_hat), fit)
+            .into_bound_py_any(object.py())
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        type Saved = (ConfigState, (f64, f64, f64), Option<(TerminalState, ClockState)>);
+        let (config, (u, integral_s, chi_hat), fit): Saved = state.extract()?;
+        let config = crate::pickle::config_from(config)?;
+        let fit = fit.map(|f| crate::pickle::fit_from(f, config.terminal_time)).transpose()?;
+        let inner =
+            Controller::from_parts(config, State { u, integral_s, chi_hat }, fit).map_err(core_error)?;
+        crate::pickle::object(py, Self { inner })
+    }
+}
+
 impl PyController {
     /// The drift remedies of an adaptive controller.
     fn guard(&self) -> Option<DriftGuard<f64>> {
@@ -431,6 +451,8 @@ pub struct ControllerState {
     chi_hat: f64,
 }
 
+crate::pickle::pickle_record!(ControllerState, [u, integral_s, chi_hat]);
+
 impl From<State<f64>> for ControllerState {
     fn from(s: State<f64>) -> Self {
         Self { u: s.u, integral_s: s.integral_s, chi_hat: s.chi_hat }
@@ -439,6 +461,11 @@ impl From<State<f64>> for ControllerState {
 
 #[pymethods]
 impl ControllerState {
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "ControllerState(u={:?}, integral_s={:?}, chi_hat={:?})",
@@ -517,6 +544,11 @@ impl From<Output<f64>> for StepOutput {
 
 #[pymethods]
 impl StepOutput {
+    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The fields as a dict {name: value}.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
@@ -535,7 +567,57 @@ impl StepOutput {
     }
 }
 
+crate::pickle::pickle_record!(
+    StepOutput,
+    [
+        u,
+        u_dot,
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e,
+        e_dot,
+        acceleration,
+        l,
+        l_dot,
+        l_ddot,
+        l_dddot,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+    ]
+);
+
 impl StepOutput {
+    /// The core's output these fields hold.
+    pub fn output(&self) -> Output<f64> {
+        Output {
+            u: self.u,
+            u_dot: self.u_dot,
+            u_dot_equivalent: self.u_dot_equivalent,
+            u_dot_reaching: self.u_dot_reaching,
+            u_dot_switching: self.u_dot_switching,
+            e: self.e,
+            e_dot: self.e_dot,
+            acceleration: self.acceleration,
+            terminal: dsmc_core::TerminalValues {
+                l: self.l,
+                l1: self.l_dot,
+                l2: self.l_ddot,
+                l3: self.l_dddot,
+            },
+            s: self.s,
+            s_dot: self.s_dot,
+            sigma: self.sigma,
+            chi_hat: self.chi_hat,
+            chi_hat_dot: self.chi_hat_dot,
+            saturated: self.saturated,
+        }
+    }
+
     fn numbers(&self) -> [(&'static str, f64); 17] {
         [
             ("u", self.u),

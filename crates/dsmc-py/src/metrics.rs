@@ -2,7 +2,7 @@
 
 use dsmc_core::metrics::{Metrics, MetricsOptions};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{optional_number, real_vector};
 use crate::errors::core_error;
@@ -51,6 +51,22 @@ impl From<Metrics<f64>> for PyMetrics {
     }
 }
 
+crate::pickle::pickle_record!(
+    PyMetrics,
+    [
+        iae,
+        ise,
+        itae,
+        rms_after,
+        max_after,
+        settling_time,
+        control_energy,
+        max_abs_u,
+        total_variation_u,
+        high_frequency_energy_u,
+    ]
+);
+
 impl PyMetrics {
     /// The fields that are always numbers, in declaration order.
     fn numbers(&self) -> [(&'static str, f64); 9] {
@@ -70,6 +86,11 @@ impl PyMetrics {
 
 #[pymethods]
 impl PyMetrics {
+    /// Pickling (and copy.copy, copy.deepcopy): the ten metrics.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The metrics as a dict {name: value} (settling_time None when unsettled), e.g. for JSON.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);

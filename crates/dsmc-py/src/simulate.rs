@@ -5,7 +5,7 @@ use dsmc_core::{AccelerationSource, InvertedPendulum, Mode, Plant, Reference, Sa
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::convert::{integer, number, optional_integer, optional_number};
 use crate::errors::{
@@ -94,6 +94,11 @@ pub struct Simulation {
 
 #[pymethods]
 impl Simulation {
+    /// Pickling (and copy.copy, copy.deepcopy): every field, the arrays as NumPy arrays.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The number of samples.
     fn __len__(&self, py: Python<'_>) -> usize {
         numpy::PyUntypedArrayMethods::len(self.t.bind(py))
@@ -741,3 +746,30 @@ pub fn count(
         None => Ok(None),
     }
 }
+
+crate::pickle::pickle_record!(
+    Simulation,
+    [
+        t,
+        x,
+        u,
+        u_dot,
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e,
+        e_dot,
+        acceleration,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+        reference,
+        terminal,
+        controller,
+        settings,
+        windows,
+    ]
+);

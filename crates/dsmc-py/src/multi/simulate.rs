@@ -7,6 +7,7 @@ use dsmc_core::{MultiController, MultiPlant, MultiReference, MultiSample, SimCon
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use super::arm::PyTwoLinkArm;
 use super::controller::{AnyController, PyMultiController};
@@ -68,6 +69,11 @@ pub struct MultiSimulation {
 
 #[pymethods]
 impl MultiSimulation {
+    /// Pickling (and copy.copy, copy.deepcopy): every field, the arrays as NumPy arrays.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
     /// The number of channels N.
     #[getter]
     fn channels(&self, py: Python<'_>) -> usize {
@@ -341,3 +347,30 @@ pub fn simulate_multi(
 fn channel_count(c: &AnyController) -> usize {
     each!(c, AnyController, c => c.states().len())
 }
+
+crate::pickle::pickle_record!(
+    MultiSimulation,
+    [
+        t,
+        x1,
+        x2,
+        u,
+        u_dot,
+        u_dot_equivalent,
+        u_dot_reaching,
+        u_dot_switching,
+        e,
+        e_dot,
+        acceleration,
+        s,
+        s_dot,
+        sigma,
+        chi_hat,
+        chi_hat_dot,
+        saturated,
+        reference,
+        terminal,
+        controller,
+        settings,
+    ]
+);
