@@ -24,8 +24,10 @@ wrong type, also a ``TypeError``).
 Beyond the paper: the baselines ``Smc``, ``SuperTwisting`` and ``Pid`` run through the same
 ``simulate``; ``MeasurementNoise`` feeds any controller a noisy state; ``metrics`` scores a run
 (tracking, control effort, chattering); ``sweep`` runs many controllers on many plants in
-parallel. The studies built on them (``python -m dsmc paper``, ``arm``, ``compare``,
-``robustness``, ...) are the modules of ``dsmc.studies``; ``dsmc.cli`` is their command line.
+parallel; ``tune`` searches a controller's gains and settings for the lowest robust cost over many
+plants (CMA-ES, the ``tune`` extra). The studies built on them (``python -m dsmc paper``, ``arm``,
+``compare``, ``robustness``, ``tune``, ...) are the modules of ``dsmc.studies``; ``dsmc.cli`` is
+their command line.
 """
 
 from dsmc.errors import DsmcError, DsmcTypeError
@@ -59,6 +61,10 @@ from dsmc._dsmc import (
 # Baselines, measurement noise, metrics and parallel sweeps (issue 5).
 from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
 from dsmc.sweep import Sweep, sweep
+
+# Tuning at scale (issue 15): CMA-ES over Monte Carlo plant sets (needs the ``tune`` extra to run).
+from dsmc.tune import tune
+from dsmc.tuning import RobustCost, Space, TuneResult
 
 # Position-only control (issue 10): estimators of x2 and x2' from x1.
 from dsmc.estimators import Differentiator, Estimator, FilteredDifference, Observer
@@ -97,6 +103,8 @@ __all__ += [
 ]
 
 __all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "Sweep", "metrics", "sweep"]
+
+__all__ += ["RobustCost", "Space", "TuneResult", "tune"]
 
 __all__ += ["Differentiator", "Estimator", "FilteredDifference", "Observer"]
 
