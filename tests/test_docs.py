@@ -70,3 +70,15 @@ def test_dc_motor_example_tracks_through_the_load_step():
     assert math.isfinite(max_e) and 0.0 < max_e <= 1e-2, out
     # The model check printed by the example agrees on every partial.
     assert "all partials agree" in out, out
+
+
+def test_tuning_guide_quotes_what_tune_prints():
+    """Section 6's dsmc.tune example prints the lines the text quotes."""
+    text = (REPO / "docs" / "tuning.md").read_text()
+    quoted = re.search(r"It prints \(checked line by line.*?\n```text\n(.*?)```", text, flags=re.S)
+    assert quoted, "section 6 lost its quoted output"
+    lines = quoted.group(1).splitlines()
+    out = run_doc(REPO / "docs" / "tuning.md").splitlines()
+    assert lines[0].startswith("paper: ") and lines[1].startswith("super_twisting: ")
+    assert lines[0] in out and lines[1] in out, out
+    assert lines[2] in out, out

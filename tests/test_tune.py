@@ -226,9 +226,13 @@ def test_importing_dsmc_does_not_need_cma_and_tune_says_how_to_get_it():
         "    dsmc.tune('pid', [dsmc.InvertedPendulum()], 0.0, [0.1, 0.0], horizon=0.1, dt=1e-3)\n"
         "except ImportError as error:\n"
         "    print(error)\n"
+        "import dsmc.cli\n"
+        "print('exit', dsmc.cli.main(['tune', '--out', 'unused', '--budget', '2']))\n"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60)
     assert "pip install 'dsmc[tune]'" in result.stdout
+    assert result.stdout.endswith("exit 1\n")  # the study says so before it runs anything
+    assert "dsmc tune: the tune study needs the optional package cma: pip install 'dsmc[tune]'" in result.stderr
     loaded = subprocess.run([sys.executable, "-c", "import sys, dsmc; print('cma' in sys.modules)"],
                             capture_output=True, text=True, check=True, timeout=60)
     assert loaded.stdout.strip() == "False"

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib.util
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -258,7 +259,7 @@ def pareto_figure(study: TuneStudy) -> Figure:
         keep = np.all(np.isfinite(points), axis=1)
         ax.loglog(points[keep, 0], points[keep, 1], ".", color=_COLOURS[key], alpha=0.35, markersize=4)
         front = np.array([(e.total_variation_u, e.error) for e in search.pareto()])
-        ax.loglog(front[:, 0], front[:, 1], "-", drawstyle="steps-post", color=_COLOURS[key], linewidth=1.4,
+        ax.loglog(front[:, 0], front[:, 1], "-", drawstyle="steps-pre", color=_COLOURS[key], linewidth=1.4,
                   label=f"{CONTROLLERS[key]}: Pareto front")
         best = search.best_evaluation
         ax.loglog([best.total_variation_u], [best.error], "o", markersize=9, markerfacecolor="none",
@@ -270,8 +271,8 @@ def pareto_figure(study: TuneStudy) -> Figure:
     ax.set_xlabel("median total variation of $u$ over the tuning set (N)")
     ax.set_ylabel(f"{study.settings.quantile:.0%} quantile of max $|e|$, $t \\geq$ {study.settings.after:g} s (rad)")
     s = study.settings
-    ax.set_title(f"Tuning set: {s.runs} noisy pendulums (seed {s.seed}), {s.budget} candidates per search; "
-                 "x: start, dotted: tolerance and 2x the paper's gains' TV", fontsize=8)
+    ax.set_title(f"Tuning set: {s.runs} noisy pendulums (seed {s.seed}), {s.budget} candidates per search\n"
+                 "x: start; dotted: the tolerance and twice the paper's gains' TV", fontsize=9)
     ax.grid(True, which="both", color="0.92")
     ax.legend(loc="upper right", fontsize=7)
     return fig
@@ -352,6 +353,8 @@ def main(args: argparse.Namespace) -> list[Path]:
     figures and whether the target is met; returns the files written."""
     from dsmc.plotting import save
 
+    if importlib.util.find_spec("cma") is None:  # before the first sweep, not after it
+        raise DsmcError("the tune study needs the optional package cma: pip install 'dsmc[tune]'")
     settings = TuneSettings(budget=args.budget, seed=args.seed, runs=args.runs, holdout_runs=args.holdout_runs)
     progress = None if args.no_progress else (lambda key: TuneProgress(f"tune {key}"))
     study = run(settings, threads=args.threads, progress=progress)

@@ -123,10 +123,9 @@ class TuneResult:
     def as_dict(self) -> dict[str, Any]:
         """The search as a JSON-ready dict: space, cost, seed, budget, best, start, the Pareto
         front and the whole history."""
-        describe = getattr(self.cost_function, "describe", None)
         return {
             "space": self.space.as_dict(),
-            "cost": describe() if callable(describe) else repr(self.cost_function),
+            "cost": self._cost_text(),
             "seed": self.seed,
             "budget": self.budget,
             "popsize": self.popsize,
@@ -148,11 +147,10 @@ class TuneResult:
             return (f"  {name:<6} cost {e.cost:.4g}, error quantile {e.error:.3g}, median TV(u) "
                     f"{e.total_variation_u:.4g}, completed {e.completed:.0%}")
 
-        describe = getattr(self.cost_function, "describe", None)
         lines = [
             f"tune {self.space.kind}: {self.evaluations} evaluations of {self.runs_per_candidate} runs "
             f"(CMA-ES, population {self.popsize}, seed {self.seed}) in {self.seconds:.1f} s",
-            f"  cost: {describe() if callable(describe) else self.cost_function!r}",
+            f"  cost: {self._cost_text()}",
             line("start", start),
             line("best", best) + f" (evaluation {best.index})",
             "  best values: " + ", ".join(f"{k} {v:.4g}" for k, v in best.values.items()),
@@ -160,6 +158,10 @@ class TuneResult:
         if self.space.fixed:
             lines.append("  fixed: " + ", ".join(f"{k} {v!r}" for k, v in self.space.fixed.items()))
         return "\n".join(lines)
+
+    def _cost_text(self) -> str:
+        describe = getattr(self.cost_function, "describe", None)
+        return describe() if callable(describe) else repr(self.cost_function)
 
     def __repr__(self) -> str:
         return f"TuneResult({self.space.kind}, {self.evaluations} evaluations, best cost {self.cost:.4g})"
