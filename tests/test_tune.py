@@ -29,9 +29,9 @@ def small_tune(kind="smc", **keywords):
     return dsmc.tune(kind, PLANTS, dsmc.Sine.paper(), X0, **{**SETTINGS, "budget": 15, **keywords})
 
 
-def runs_of(controllers, **overrides):
+def runs_of(controllers, reference=dsmc.Sine.paper(), x0=X0, **overrides):
     """Each controller's runs on PLANTS, as tune hands them to a cost."""
-    result = dsmc.sweep(controllers, PLANTS, dsmc.Sine.paper(), X0, **{**SETTINGS, **overrides})
+    result = dsmc.sweep(controllers, PLANTS, reference, x0, **{**SETTINGS, **overrides})
     return [{**{m: getattr(result, m)[i] for m in METRICS}, "completed": result.completed[i]}
             for i in range(len(controllers))]
 
@@ -56,6 +56,20 @@ def test_an_executor_gives_the_same_result_as_the_local_run():
     with ThreadPoolExecutor(2) as pool:
         distributed = small_tune(seed=1, budget=8, executor=pool, chunks=2)
     assert history(distributed) == history(small_tune(seed=1, budget=8))
+
+
+def test_every_reference_and_initial_state_is_a_set_of_runs():
+    """Two references x two initial states x four plants: 16 runs per candidate, in the order of
+    the sweeps, each sweep's metrics as they are."""
+    references, states = [dsmc.Sine.paper(), dsmc.Sine(0.2, omega=2.0)], [[0.5, -1.0], [0.0, 0.0]]
+    seen = []
+    result = dsmc.tune("pid", PLANTS, references, states, **{**SETTINGS, "horizon": 3.0}, budget=2,
+                       cost=lambda runs: seen.append(runs) or float(np.mean(runs["max_after"])))
+    assert result.runs_per_candidate == 16 and len(seen) == 2
+    start = seen[0]
+    parts = [runs_of([dsmc.Pid()], horizon=3.0, reference=r, x0=x)[0] for r in references for x in states]
+    for name in ("max_after", "total_variation_u", "completed"):
+        assert np.array_equal(start[name], np.concatenate([p[name] for p in parts]))
 
 
 def test_the_robust_cost_is_its_formula():
@@ -186,7 +200,8 @@ def test_the_study_refuses_a_budget_below_two(tmp_path):
         ({"reference": []}, "reference: give at least one"),
         ({"kind": "lqr"}, "kind must be one of paper, smc, super_twisting, pid"),
         ({"kind": 3}, "space must be a dsmc.tuning.Space or a kind name, not int"),
-        ({"cost": lambda runs: float("nan")}, "the cost returned NaN"),
+        ({"cost": lambda runs: float("nan")}, "the cost returned nan"),
+        ({"cost": lambda runs: -float("inf")}, "the cost returned -inf"),
     ],
 )
 def test_bad_arguments_raise_dsmc_error_naming_them(keywords, match):
@@ -208,7 +223,8 @@ def test_bad_arguments_raise_dsmc_error_naming_them(keywords, match):
         (lambda: space("paper").with_fixed(kp=-1.0), "kp"),
         (lambda: RobustCost(quantile=1.0), "quantile must be a finite number > 0 and < 1"),
         (lambda: RobustCost(chattering_weight=-1.0), "chattering_weight must be a finite number >= 0"),
-        (lambda: RobustCost(tolerance=0.0), "tolerance must be a finite number > 0"),
+        (lambda: RobustCost(tolerance=-1e-3), "tolerance must be a finite number >= 0"),
+        (lambda: RobustCost(tv_scale=float("nan")), "tv_scale must be a finite number >= 0"),
         (lambda: RobustCost()({"max_after": np.ones(2), "total_variation_u": np.ones(2), "completed": np.ones(2, bool)}),
          "needs error_scale and tv_scale"),
     ],

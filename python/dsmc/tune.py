@@ -179,8 +179,8 @@ def tune(
         costs = []
         for generation, v, r in zip(generations, values, runs):
             c = float(cost(r))
-            if math.isnan(c):
-                raise DsmcError(f"the cost returned NaN for {v}; a cost must be a number (inf for a failure)")
+            if math.isnan(c) or c == -math.inf:
+                raise DsmcError(f"the cost returned {c} for {v}; a cost must be a number (inf for a failure)")
             s = summarize(r, quantile)
             history.append(Evaluation(len(history), generation, v, c, s["error"], s["total_variation_u"],
                                       s["total_variation_u_p90"], s["completed"]))

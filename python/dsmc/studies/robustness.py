@@ -27,6 +27,7 @@ from dsmc.studies.paper import PAPER_X0
 from dsmc.sweep import Sweep, sweep
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = [
@@ -38,11 +39,13 @@ __all__ = [
     "Robustness",
     "RobustnessSettings",
     "add_arguments",
+    "box_panel",
     "figure",
     "main",
     "plants",
     "run",
     "sample",
+    "share_panel",
     "summary",
     "to_json",
 ]
@@ -262,6 +265,34 @@ def to_json(study: Robustness) -> dict[str, Any]:
     }
 
 
+def box_panel(ax: Axes, values: list[np.ndarray], colours: list[str], labels: list[str], title: str) -> None:
+    """One panel of distributions: a box per array of ``values`` (its finite entries, log scale,
+    whiskers at the 5th and 95th percentiles), coloured and labelled in order."""
+    data = [np.maximum(v[np.isfinite(v)], 1e-9) for v in values]
+    parts = ax.boxplot(data, whis=(5, 95), showfliers=False, patch_artist=True, widths=0.6)
+    for patch, colour in zip(parts["boxes"], colours):
+        patch.set_facecolor(colour)
+        patch.set_alpha(0.55)
+    ax.set_yscale("log")
+    ax.set_xticks(range(1, len(data) + 1), labels, fontsize=8)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, axis="y", color="0.92")
+
+
+def share_panel(
+    ax: Axes, result: Sweep, rows: list[int], colours: list[str], labels: list[str], tolerances: np.ndarray
+) -> None:
+    """The share of each row's runs whose max |e| after the settle time is within a tolerance,
+    as it varies over ``tolerances`` (a stopped run is never within), with a legend."""
+    for i, colour, label in zip(rows, colours, labels):
+        worst = np.where(result.completed[i], result.max_after[i], np.inf)
+        ax.semilogx(tolerances, [np.mean(worst <= tol) for tol in tolerances], color=colour, linewidth=1.4,
+                    label=label)
+    ax.set_ylim(0.0, 1.02)
+    ax.grid(True, color="0.92")
+    ax.legend(loc="upper left", fontsize=7)
+
+
 def figure(study: Robustness) -> Figure:
     """The distributions of five metrics over the Monte Carlo runs, a box per controller (log
     scale; whiskers at the 5th and 95th percentiles), and the share of runs within the tracking
@@ -278,32 +309,16 @@ def figure(study: Robustness) -> Figure:
         ("high_frequency_energy_u", f"$\\int u_{{hp}}^2$ above {study.settings.cutoff_hz:g} Hz (N$^2$ s)"),
     )
     keys = [c.key for c in CONTROLLERS if c.key in study.controllers]
+    rows = [study.controllers.index(key) for key in keys]
     for ax, (name, title) in zip(grid.flat, panels):
-        data = []
-        for key in keys:
-            values = getattr(study.sweep, name)[study.controllers.index(key)]
-            data.append(np.maximum(values[np.isfinite(values)], 1e-9))
-        parts = ax.boxplot(data, whis=(5, 95), showfliers=False, patch_artist=True, widths=0.6)
-        for patch, key in zip(parts["boxes"], keys):
-            patch.set_facecolor(COLOURS[key])
-            patch.set_alpha(0.55)
-        ax.set_yscale("log")
-        ax.set_xticks(range(1, len(keys) + 1), [SHORT[k] for k in keys], fontsize=8)
-        ax.set_title(title, fontsize=9)
-        ax.grid(True, axis="y", color="0.92")
+        box_panel(ax, [getattr(study.sweep, name)[i] for i in rows], [COLOURS[k] for k in keys],
+                  [SHORT[k] for k in keys], title)
     share = grid.flat[5]
-    tolerances = np.logspace(-5, 0, 200)
-    for key in keys:
-        i = study.controllers.index(key)
-        worst = np.where(study.sweep.completed[i], study.sweep.max_after[i], np.inf)
-        share.semilogx(tolerances, [np.mean(worst <= tol) for tol in tolerances], color=COLOURS[key],
-                       linewidth=1.4, label=LABELS[key])
+    share_panel(share, study.sweep, rows, [COLOURS[k] for k in keys], [LABELS[k] for k in keys],
+                np.logspace(-5, 0, 200))
     share.axvline(study.settings.tolerance, color="0.4", linestyle=":", linewidth=1.0)
     share.set_title("share of runs with max $|e| \\leq$ tolerance", fontsize=9)
     share.set_xlabel("tolerance (rad); dotted: the chosen one")
-    share.set_ylim(0.0, 1.02)
-    share.grid(True, color="0.92")
-    share.legend(loc="upper left", fontsize=7)
     s = study.settings
     fig.suptitle(
         f"Robustness: {s.runs} pendulums, masses and length x U({1 - s.spread:g}, {1 + s.spread:g}), "

@@ -27,7 +27,7 @@ from dsmc.errors import DsmcError
 from dsmc.studies.common import write_json
 from dsmc.studies.compare import COLOURS, CompareSettings, paper_controller
 from dsmc.studies.paper import PAPER_X0
-from dsmc.studies.robustness import RobustnessSettings, plants, sample
+from dsmc.studies.robustness import RobustnessSettings, box_panel, plants, sample, share_panel
 from dsmc.sweep import Sweep, sweep
 from dsmc.tune import tune
 from dsmc.tuning import RobustCost, TuneProgress, TuneResult, space
@@ -286,32 +286,19 @@ def distributions_figure(study: TuneStudy) -> Figure:
     error_ax, tv_ax, share_ax = fig.subplots(1, 3)
     keys = list(CONTROLLERS)
     short = {"tuned": "tuned", "paper": "paper", "super_twisting": "ST tuned", "super_twisting_default": "ST"}
+    colours = [_COLOURS[k] for k in keys]
     for ax, name, title in (
         (error_ax, "max_after", f"max $|x_1 - x_{{1d}}|$, $t \\geq$ {study.settings.after:g} s (rad)"),
         (tv_ax, "total_variation_u", "total variation of $u$ (N)"),
     ):
-        data = [np.maximum(v[np.isfinite(v)], 1e-9) for v in getattr(study.held_out, name)]
-        parts = ax.boxplot(data, whis=(5, 95), showfliers=False, patch_artist=True, widths=0.6)
-        for patch, key in zip(parts["boxes"], keys):
-            patch.set_facecolor(_COLOURS[key])
-            patch.set_alpha(0.55)
-        ax.set_yscale("log")
-        ax.set_xticks(range(1, len(keys) + 1), [short[k] for k in keys], fontsize=8)
-        ax.set_title(title, fontsize=9)
-        ax.grid(True, axis="y", color="0.92")
+        box_panel(ax, list(getattr(study.held_out, name)), colours, [short[k] for k in keys], title)
     error_ax.axhline(study.settings.tolerance, color="0.4", linestyle=":", linewidth=1.0)
-    tolerances = np.logspace(-4, -1, 200)
-    for i, key in enumerate(keys):
-        worst = np.where(study.held_out.completed[i], study.held_out.max_after[i], np.inf)
-        share_ax.semilogx(tolerances, [np.mean(worst <= t) for t in tolerances], color=_COLOURS[key],
-                          linewidth=1.4, label=CONTROLLERS[key])
+    share_panel(share_ax, study.held_out, list(range(len(keys))), colours, list(CONTROLLERS.values()),
+                np.logspace(-4, -1, 200))
     share_ax.axvline(study.settings.tolerance, color="0.4", linestyle=":", linewidth=1.0)
     share_ax.axhline(0.9, color="0.4", linestyle=":", linewidth=1.0)
     share_ax.set_title("share of held-out runs with max $|e| \\leq$ tolerance", fontsize=9)
     share_ax.set_xlabel("tolerance (rad); dotted: the target")
-    share_ax.set_ylim(0.0, 1.02)
-    share_ax.grid(True, color="0.92")
-    share_ax.legend(loc="upper left", fontsize=7)
     s = study.settings
     fig.suptitle(f"Held-out set: {s.holdout_runs} pendulums and noise drawn with seed {s.held_out_seed}", fontsize=10)
     return fig

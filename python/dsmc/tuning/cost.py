@@ -35,25 +35,19 @@ def _median_tv(runs: Mapping[str, np.ndarray]) -> float:
     return float(np.median(tv)) if tv.size else math.inf
 
 
-def summarize(runs: Mapping[str, np.ndarray], quantile: float, tolerance: float | None = None) -> dict[str, float]:
+def summarize(runs: Mapping[str, np.ndarray], quantile: float) -> dict[str, float]:
     """What the history keeps of a candidate: the error quantile, the median and the 90th
-    percentile of TV(u) over the completed runs, the share completed and (with a ``tolerance``)
-    the share within it."""
+    percentile of TV(u) over the completed runs, and the share completed."""
     tv = runs["total_variation_u"][runs["completed"]]
-    out = {
+    return {
         "error": error_quantile(runs, quantile),
         "total_variation_u": _median_tv(runs),
         "total_variation_u_p90": float(np.quantile(tv, 0.9)) if tv.size else math.inf,
         "completed": float(np.mean(runs["completed"])),
     }
-    if tolerance is not None:
-        out["within_tolerance"] = float(np.mean(runs["completed"] & (runs["max_after"] <= tolerance)))
-    return out
 
 
-def _check(name: str, value: float | None, *, low: float, high: float = math.inf, open_low: bool = True) -> None:
-    if value is None:
-        return
+def _check(name: str, value: float, *, low: float, high: float = math.inf, open_low: bool = True) -> None:
     ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
     ok = ok and (value > low if open_low else value >= low) and value < high
     if not ok:
@@ -68,37 +62,37 @@ class RobustCost:
     E is the ``quantile`` (default 90 %) of max |e| after the settle time (``after`` of the sweep)
     over the runs, a stopped run counting as infinite; TV is the median total variation of u over
     the completed runs: the chattering. Both are divided by a scale, so that J has no units: by
-    default those of the start of the search (its E and TV; the ``tolerance`` for E when given), so
+    default those of the start of the search (its E and TV; the ``tolerance`` for E when > 0), so
     J = 1 + chattering_weight at the start. A candidate that halves E by chattering pays
     chattering_weight for every extra start's worth of TV: with the default weight 0.5, doubling
     TV must buy at least half of the start's error back, and the tenfold TV of chattering cannot
-    pay for itself. With a ``tolerance``, errors below it earn nothing more, and the search spends
+    pay for itself. With a ``tolerance`` > 0, errors below it earn nothing more, and the search spends
     what is left on less TV. If E is infinite, J = FAILED + the share of runs that stopped.
     """
 
     quantile: float = 0.9
     chattering_weight: float = 0.5
-    #: Errors below it count as it (None: every reduction of E counts).
-    tolerance: float | None = None
-    #: Scale of E (None: the tolerance, else the start's E).
-    error_scale: float | None = None
-    #: Scale of TV (None: the start's TV).
-    tv_scale: float | None = None
+    #: Errors below it count as it (0: every reduction of E counts).
+    tolerance: float = 0.0
+    #: Scale of E (0: the tolerance if > 0, else the start's E).
+    error_scale: float = 0.0
+    #: Scale of TV (0: the start's TV).
+    tv_scale: float = 0.0
 
     def __post_init__(self) -> None:
         _check("quantile", self.quantile, low=0.0, high=1.0)
         _check("chattering_weight", self.chattering_weight, low=0.0, open_low=False)
         for name in ("tolerance", "error_scale", "tv_scale"):
-            _check(name, getattr(self, name), low=0.0)
+            _check(name, getattr(self, name), low=0.0, open_low=False)
 
     @property
     def calibrated(self) -> bool:
         """Whether both scales are known."""
-        return self._error_scale is not None and self.tv_scale is not None
+        return self._error_scale > 0.0 and self.tv_scale > 0.0
 
     @property
-    def _error_scale(self) -> float | None:
-        return self.error_scale if self.error_scale is not None else self.tolerance
+    def _error_scale(self) -> float:
+        return self.error_scale if self.error_scale > 0.0 else self.tolerance
 
     def calibrate(self, candidates: list[Mapping[str, np.ndarray]]) -> RobustCost:
         """The cost with its missing scales taken from the first candidate (the start); where the
@@ -110,7 +104,7 @@ class RobustCost:
             "tv_scale": [_median_tv(c) for c in candidates],
         }
         for name, values in measured.items():
-            if scales[name] is not None:
+            if scales[name] > 0.0:
                 continue
             usable = [v for v in values if math.isfinite(v) and v > 0.0]
             if not usable:
@@ -127,16 +121,15 @@ class RobustCost:
         error = error_quantile(runs, self.quantile)
         if not math.isfinite(error):
             return FAILED + float(1.0 - np.mean(runs["completed"]))
-        if self.tolerance is not None:
-            error = max(error, self.tolerance)
+        error = max(error, self.tolerance)
         return float(error / self._error_scale + self.chattering_weight * _median_tv(runs) / self.tv_scale)
 
     def describe(self) -> str:
         """The formula with its numbers."""
-        def scale(value: float | None) -> str:
-            return "(the start's)" if value is None else f"{value:.4g}"
+        def scale(value: float) -> str:
+            return f"{value:.4g}" if value > 0.0 else "(the start's)"
 
-        e = "E" if self.tolerance is None else f"max(E, {self.tolerance:g})"
+        e = f"max(E, {self.tolerance:g})" if self.tolerance > 0.0 else "E"
         return (
             f"J = {e} / {scale(self._error_scale)} + {self.chattering_weight:g} * TV / {scale(self.tv_scale)}; "
             f"E = {self.quantile:.0%} quantile of max |e| after the settle time, TV = median total variation of u"
