@@ -52,6 +52,15 @@ def test_the_same_seed_gives_the_same_result_and_another_seed_another():
     assert history(other)[1:] != history(first)[1:]
 
 
+def test_a_search_that_converges_stops_before_its_budget_and_says_why():
+    """A flat cost gives CMA-ES nothing to follow: it ends on its own criteria (the range of the
+    costs below tolfun) after the first generation."""
+    result = small_tune(budget=500, horizon=2.5, cost=lambda runs: 1.0)
+    assert result.evaluations == 1 + result.popsize and result.stopped.startswith("CMA-ES converged: ")
+    assert "tolfun" in result.stopped and result.stopped in result.report()
+    assert small_tune(budget=8).stopped == "budget"
+
+
 def test_an_executor_gives_the_same_result_as_the_local_run():
     with ThreadPoolExecutor(2) as pool:
         distributed = small_tune(seed=1, budget=8, executor=pool, chunks=2)

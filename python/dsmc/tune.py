@@ -116,8 +116,8 @@ def tune(
     plus 0.5 x the median TV(u), each relative to the start's. A ``RobustCost`` without scales
     takes them from the start (evaluated first, in the first batch).
 
-    ``budget``: the number of candidates evaluated, the start included (the search may stop
-    sooner if CMA-ES converges). ``popsize``: candidates per generation (default CMA-ES's,
+    ``budget``: the number of candidates evaluated, the start included (the search stops
+    sooner if CMA-ES converges; ``TuneResult.stopped`` says why it stopped). ``popsize``: candidates per generation (default CMA-ES's,
     4 + 3 ln n). ``sigma0``: the initial step, as a fraction of the unit box. ``seed``: CMA-ES's
     draws; the same seed gives the same result. ``progress``: True for a bar on stderr (a line
     per tenth of the budget when stderr is not a terminal), or a callable progress(done, budget,
@@ -206,8 +206,10 @@ def tune(
             costs = costs[1:]  # the start's is not CMA-ES's to rank
         if count == popsize:
             es.tell(points, costs)
+    stopped = "budget" if len(history) >= budget else "CMA-ES converged: " + ", ".join(sorted(es.stop()))
     return TuneResult(
         space=space,
+        stopped=stopped,
         history=tuple(history),
         cost_function=cost,
         seed=seed,

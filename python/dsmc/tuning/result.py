@@ -76,6 +76,8 @@ class TuneResult:
     seconds: float
     #: Runs per candidate (plants x references x initial states).
     runs_per_candidate: int
+    #: Why the search ended: "budget", or the CMA-ES termination criteria that ended it sooner.
+    stopped: str = "budget"
 
     @property
     def best_evaluation(self) -> Evaluation:
@@ -132,6 +134,7 @@ class TuneResult:
             "evaluations": self.evaluations,
             "runs_per_candidate": self.runs_per_candidate,
             "seconds": self.seconds,
+            "stopped": self.stopped,
             "best": self.best_evaluation.as_dict(),
             "keywords": self.keywords,
             "start": self.start.as_dict(),
@@ -149,7 +152,8 @@ class TuneResult:
 
         lines = [
             f"tune {self.space.kind}: {self.evaluations} evaluations of {self.runs_per_candidate} runs "
-            f"(CMA-ES, population {self.popsize}, seed {self.seed}) in {self.seconds:.1f} s",
+            f"(CMA-ES, population {self.popsize}, seed {self.seed}) in {self.seconds:.1f} s"
+            + ("" if self.stopped == "budget" else f"; {self.stopped}"),
             f"  cost: {self._cost_text()}",
             line("start", start),
             line("best", best) + f" (evaluation {best.index})",
