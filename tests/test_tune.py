@@ -15,6 +15,7 @@ import pytest
 
 import dsmc
 from dsmc.studies.robustness import RobustnessSettings, plants, sample
+from dsmc.studies.tune import TuneSettings, _conditions
 from dsmc.sweep import METRICS
 from dsmc.tuning import FAILED, KINDS, Evaluation, Parameter, RobustCost, TuneProgress, pareto_front, space
 
@@ -191,6 +192,33 @@ def test_the_study_refuses_a_budget_below_two(tmp_path):
     result = subprocess.run([sys.executable, "-m", "dsmc", "tune", "--out", str(tmp_path), "--budget", "1"],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 1 and "budget must be an integer >= 2" in result.stderr
+
+
+@pytest.mark.parametrize(
+    "keywords, match",
+    [
+        ({"runs": 0}, "runs must be an integer >= 1 and <= 1000000"),
+        ({"holdout_runs": 10**6 + 1}, "holdout_runs must be an integer >= 1 and <= 1000000"),
+        ({"seed": -1}, "seed must be an integer >= 0"),
+        ({"holdout_seed": 0}, "holdout_seed must differ from seed"),
+    ],
+)
+def test_the_study_s_bad_settings_raise_dsmc_error_naming_them(keywords, match):
+    with pytest.raises(dsmc.DsmcError, match=match):
+        TuneSettings(**keywords)
+
+
+def test_the_study_s_two_sets_share_no_noise_sequence():
+    """A sweep gives pendulum j the noise seed + j: the tuning set's seeds (from seed 0) and the
+    held-out set's (from seed 1) must not meet, nor their pendulums."""
+    settings = TuneSettings()
+    (tuning, tuning_noise), (held, held_noise) = (
+        _conditions(s, n) for s, n in ((settings.seed, settings.runs), (settings.held_out_seed, settings.holdout_runs))
+    )
+    seeds = [set(range(noise.seed, noise.seed + n)) for noise, n in ((tuning_noise, len(tuning)), (held_noise, len(held)))]
+    assert len(tuning) == 60 and len(held) == 200 and not seeds[0] & seeds[1]
+    assert (tuning_noise.x1, tuning_noise.x2, tuning_noise.acceleration) == (1e-3, 1e-2, 0.1)  # compare (b)'s
+    assert tuning[0].cart_mass != held[0].cart_mass
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,9 @@ Both controllers are tuned with the same cost: J = max(E, tolerance) / tolerance
 E the 95 % quantile of max |e| after 2 s over the tuning set, TV the median total variation of u,
 TV_paper the paper's gains' TV on the same set. An error below the tolerance earns nothing more,
 so the search spends what is left on a smoother u; the quantile above the 90 % that the target
-asks of the held-out set leaves a margin for pendulums the search never saw.
+asks of the held-out set leaves a margin for pendulums the search never saw. The held-out set's
+pendulums come from another PCG64 seed and its noise from other seeds of the core's generator
+(``NOISE_STRIDE``): it shares nothing with the tuning set.
 """
 
 from __future__ import annotations
@@ -55,6 +57,11 @@ NAME = "tune"
 HELP = "the paper's controller and super-twisting tuned by CMA-ES over noisy Monte Carlo pendulums"
 
 
+#: A sweep draws plant j's noise from its noise seed + j: a set drawn with seed S takes noise seed
+#: S * NOISE_STRIDE, so that the tuning and held-out sets never share a noise sequence.
+NOISE_STRIDE = 1_000_000
+
+
 @dataclass(frozen=True)
 class TuneSettings:
     """The settings of ``python -m dsmc tune``; all recorded in tune.json."""
@@ -85,12 +92,17 @@ class TuneSettings:
     popsize: int | None = None
 
     def __post_init__(self) -> None:
-        for name, low in (("budget", 2), ("runs", 1), ("holdout_runs", 1)):
+        for name, low, high in (("budget", 2, None), ("runs", 1, NOISE_STRIDE), ("holdout_runs", 1, NOISE_STRIDE)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise DsmcError(f"{name} must be an integer >= {low}, not {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or value < low or (high and value > high):
+                bounds = f">= {low}" + (f" and <= {high}" if high else "")
+                raise DsmcError(f"{name} must be an integer {bounds}, not {value!r}")
+        for name in ("seed", "holdout_seed"):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
+                raise DsmcError(f"{name} must be an integer >= 0, not {value!r}")
         if self.holdout_seed is not None and self.holdout_seed == self.seed:
-            raise ValueError(f"holdout_seed must differ from seed ({self.seed}): the held-out set must be new")
+            raise DsmcError(f"holdout_seed must differ from seed ({self.seed}): the held-out set must be new")
 
     @property
     def held_out_seed(self) -> int:
@@ -129,9 +141,10 @@ class TuneStudy:
     seconds: float
 
 
-def _conditions(settings: TuneSettings, seed: int, runs: int) -> tuple[list[InvertedPendulum], MeasurementNoise]:
-    """The robustness study's pendulums and compare (b)'s noise, both drawn with ``seed``."""
-    return plants(sample(RobustnessSettings(runs=runs, seed=seed))), CompareSettings(seed=seed).noise()
+def _conditions(seed: int, runs: int) -> tuple[list[InvertedPendulum], MeasurementNoise]:
+    """The robustness study's pendulums drawn with ``seed``, and compare (b)'s noise drawn from
+    seed * NOISE_STRIDE + j for pendulum j."""
+    return plants(sample(RobustnessSettings(runs=runs, seed=seed))), CompareSettings(seed=seed * NOISE_STRIDE).noise()
 
 
 def _options(settings: TuneSettings, noise: MeasurementNoise, threads: int | None) -> dict[str, Any]:
@@ -149,7 +162,7 @@ def run(
     the paper's gains and the default super-twisting on the held-out set. ``progress(label)``
     gives the progress callable of each search (None: silent)."""
     started = time.perf_counter()
-    pendulums, noise = _conditions(settings, settings.seed, settings.runs)
+    pendulums, noise = _conditions(settings.seed, settings.runs)
     options = _options(settings, noise, threads)
     paper = paper_controller(CompareSettings())
     reference = sweep([paper], pendulums, Sine.paper(), PAPER_X0, **options)
@@ -162,7 +175,7 @@ def run(
                   cost=cost, popsize=settings.popsize, progress=None if progress is None else progress(key), **options)
         for key, kind in (("tuned", "paper"), ("super_twisting", "super_twisting"))
     }
-    held_pendulums, held_noise = _conditions(settings, settings.held_out_seed, settings.holdout_runs)
+    held_pendulums, held_noise = _conditions(settings.held_out_seed, settings.holdout_runs)
     controllers = [searches["tuned"].controller(), paper, searches["super_twisting"].controller(), SuperTwisting()]
     held_out = sweep(controllers, held_pendulums, Sine.paper(), PAPER_X0, **_options(settings, held_noise, threads))
     return TuneStudy(settings, tv_scale, searches, held_out, time.perf_counter() - started)
