@@ -92,8 +92,13 @@ def test_the_robust_cost_is_its_formula():
     assert RobustCost(tolerance=0.02, tv_scale=50.0)(runs) == pytest.approx(1.0 + 0.5 * 55.0 / 50.0)
     runs["completed"][:2] = False  # 2 of 10 stopped: the 90 % quantile is infinite
     assert RobustCost(error_scale=1.0, tv_scale=1.0)(runs) == pytest.approx(FAILED + 0.2)
-    calibrated = RobustCost().calibrate([{**runs, "completed": np.ones(10, bool)}])
+    start = {**runs, "completed": np.ones(10, bool)}
+    calibrated = RobustCost().calibrate([start])
     assert (calibrated.error_scale, calibrated.tv_scale) == (runs["max_after"][8], 55.0)
+    assert calibrated(start) == pytest.approx(1.5)
+    # No error at all cannot pay for more than (1 + w) / w = 3 times the start's TV.
+    perfect = {**start, "max_after": np.zeros(10), "total_variation_u": 3.01 * start["total_variation_u"]}
+    assert calibrated(perfect) > calibrated(start)
 
 
 def test_the_default_cost_cannot_be_won_by_chattering():

@@ -65,8 +65,8 @@ class RobustCost:
     default those of the start of the search (its E and TV; the ``tolerance`` for E when > 0), so
     J = 1 + chattering_weight at the start. A candidate that halves E by chattering pays
     chattering_weight for every extra start's worth of TV: with the default weight 0.5, doubling
-    TV must buy at least half of the start's error back, and the tenfold TV of chattering cannot
-    pay for itself. With a ``tolerance`` > 0, errors below it earn nothing more, and the search spends
+    TV must buy at least half of the start's error back, and no candidate with more than
+    (1 + w) / w = 3 times the start's TV can beat the start, however small its error. With a ``tolerance`` > 0, errors below it earn nothing more, and the search spends
     what is left on less TV. If E is infinite, J = FAILED + the share of runs that stopped.
     """
 
