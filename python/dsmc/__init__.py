@@ -25,8 +25,10 @@ Beyond the paper: the baselines ``Smc``, ``SuperTwisting`` and ``Pid`` run throu
 ``simulate``; ``MeasurementNoise`` feeds any controller a noisy state; ``metrics`` scores a run
 (tracking, control effort, chattering); ``sweep`` runs many controllers on many plants in
 parallel, also on other processes or a Dask cluster (``executor=``): every dsmc object pickles
-and deep-copies with its state. The studies built on them (``python -m dsmc paper``, ``arm``, ``compare``,
-``robustness``, ...) are the modules of ``dsmc.studies``; ``dsmc.cli`` is their command line.
+and deep-copies with its state; ``tune`` searches a controller's gains and settings for the lowest
+robust cost over many plants (CMA-ES, the ``tune`` extra). The studies built on them (``python -m
+dsmc paper``, ``arm``, ``compare``, ``robustness``, ``tune``, ...) are the modules of
+``dsmc.studies``; ``dsmc.cli`` is their command line.
 
 Optional, each with its extra: ``dsmc.control`` (``control``) makes the controller a
 continuous-time python-control block; ``dsmc.gym`` (``gym``) registers the paper's study as the
@@ -65,6 +67,10 @@ from dsmc._dsmc import (
 from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
 from dsmc.sweep import Sweep, sweep
 
+# Tuning at scale (issue 15): CMA-ES over Monte Carlo plant sets (needs the ``tune`` extra to run).
+from dsmc.tune import tune
+from dsmc.tuning import RobustCost, Space, TuneResult
+
 # Position-only control (issue 10): estimators of x2 and x2' from x1.
 from dsmc.estimators import Differentiator, Estimator, FilteredDifference, Observer
 
@@ -102,6 +108,8 @@ __all__ += [
 ]
 
 __all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "Sweep", "metrics", "sweep"]
+
+__all__ += ["RobustCost", "Space", "TuneResult", "tune"]
 
 __all__ += ["Differentiator", "Estimator", "FilteredDifference", "Observer"]
 
