@@ -16,6 +16,7 @@ import pytest
 
 import dsmc
 from dsmc import _dsmc
+from dsmc.tuning import space
 
 DT = 1e-3
 SINE = dsmc.Sine.paper()
@@ -136,7 +137,11 @@ def examples():
     controller = run_controller(dsmc.Controller())
     plants = [dsmc.InvertedPendulum(cart_mass=m) for m in (0.9, 1.1)]
     swept = dsmc.sweep([dsmc.Controller(), dsmc.Smc()], plants, SINE, (0.5, -1.0), **short)
+    tuned = dsmc.tune("pid", plants, SINE, (0.5, -1.0), horizon=0.5, dt=DT, mode="sampled", budget=4, seed=0)
     return {
+        dsmc.Space: [space("paper"), space("super_twisting").with_bounds(alpha=(1.0, 50.0)).with_fixed(output_limit=20.0)],
+        dsmc.RobustCost: [dsmc.RobustCost(), dsmc.RobustCost(quantile=0.95, tolerance=5e-3, chattering_weight=1.0)],
+        dsmc.TuneResult: [tuned],
         dsmc.Controller: [
             dsmc.Controller(),
             controller,
