@@ -33,6 +33,13 @@ from dsmc.studies import robustness
 from dsmc.studies.compare import CONTROLLERS
 
 
+def paper_grid(runs: int):
+    """The paper's study `runs` times: its controller (the paper's law, T = 1 s) on its pendulum,
+    10 s sampled at 1 kHz, metrics only."""
+    options = dict(horizon=10.0, dt=1e-3, mode="sampled", after=2.0)
+    return [dsmc.Controller.paper(1.0)], [dsmc.InvertedPendulum()] * runs, options
+
+
 def grid(runs: int):
     """The robustness study's controllers and `runs` drawn pendulums, and sweep's keywords."""
     settings = robustness.RobustnessSettings(runs=runs)
@@ -59,15 +66,23 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=100, help="pendulums drawn (runs = controllers x pendulums)")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--chunks", type=int, default=8, help="chunks of the grid on the cluster")
+    parser.add_argument(
+        "--grid", choices=("robustness", "paper"), default="robustness",
+        help="robustness: the robustness study's grid (default); paper: the paper's study --runs times",
+    )
+    parser.add_argument("--no-cluster", action="store_true", help="time the local sweep only")
     args = parser.parse_args()
 
-    controllers, plants, options = grid(args.runs)
+    controllers, plants, options = (paper_grid if args.grid == "paper" else grid)(args.runs)
     total = len(controllers) * len(plants)
     sweep = lambda **kw: dsmc.sweep(controllers, plants, dsmc.Sine.paper(), (0.5, -1.0), **options, **kw)  # noqa: E731
     local = sweep(threads=1)
     rows = [("local sweep, threads=1", lambda: sweep(threads=1)), ("local sweep, threads=2", lambda: sweep(threads=2))]
     assert sweep(threads=2) == local
 
+    if args.no_cluster:
+        report(controllers, plants, args, None, [(name, timed(run, args.repeats)) for name, run in rows])
+        return
     from distributed import Client, LocalCluster
 
     start = time.perf_counter()
@@ -82,13 +97,23 @@ def main() -> None:
         assert on_cluster() == local  # also warms the workers
         rows.append((f"LocalCluster, 2 workers x 1 thread, {args.chunks} chunks", on_cluster))
         results = [(name, timed(run, args.repeats)) for name, run in rows]
+    report(controllers, plants, args, startup, results)
 
-    print(f"{len(controllers)} controllers x {len(plants)} pendulums = {total} runs of 10 s at 1 kHz, metrics only; "
-          f"{args.repeats} repeats; cluster start-up {startup:.1f} s (not timed below)")
+
+def report(controllers, plants, args, startup: float | None, results) -> None:
+    total = len(controllers) * len(plants)
+    cluster = "" if startup is None else f"; cluster start-up {startup:.1f} s (not timed below)"
+    print(f"{args.grid} grid: {len(controllers)} controllers x {len(plants)} pendulums = {total} runs of 10 s at 1 kHz, "
+          f"metrics only; {args.repeats} repeats{cluster}")
     print(f"{'configuration':<48} {'median s':>9} {'runs/s':>9}  range runs/s")
+    rate = {}
     for name, seconds in results:
         median = statistics.median(seconds)
+        rate[name] = total / median
         print(f"{name:<48} {median:>9.3f} {total / median:>9.0f}  {total / max(seconds):.0f} .. {total / min(seconds):.0f}")
+    two, one = rate["local sweep, threads=2"], rate["local sweep, threads=1"]
+    print(f"target >= 1,500 runs/s with 2 threads: {two:,.0f}, {'met' if two >= 1500 else 'MISSED'}")
+    print(f"target >= 1.8x from 1 to 2 threads: {two / one:.2f}x, {'met' if two / one >= 1.8 else 'MISSED'}")
 
 
 if __name__ == "__main__":

@@ -49,6 +49,19 @@ impl Plant<f64> for Mismatched {
     fn affine_acceleration(&self, t: f64, x1: f64, x2: f64) -> Option<AffineAcceleration<f64>> {
         self.actual.affine_acceleration(t, x1, x2)
     }
+
+    /// From one sin_cos of x1 when the model is the plant itself (a sweep without `model=`).
+    fn model_and_acceleration(
+        &self,
+        t: f64,
+        x1: f64,
+        x2: f64,
+    ) -> (Model<f64>, Option<AffineAcceleration<f64>>) {
+        if self.model == self.actual {
+            return self.actual.model_and_acceleration(t, x1, x2);
+        }
+        (self.model.model(t, x1, x2), self.actual.affine_acceleration(t, x1, x2))
+    }
 }
 
 /// A reference that needs no Python, so that runs can go on without the GIL.
@@ -96,7 +109,7 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
         Err(e) => return failed(e.to_string()),
     };
     let (mut metric_error, mut final_chi_hat) = (None, f64::NAN);
-    let result = dsmc_core::simulate_while(&mut controller, plant, reference, x0, config, |p| {
+    let mut on_sample = |p: &dsmc_core::Sample<f64>| {
         final_chi_hat = p.output.chi_hat;
         if metric_error.is_none()
             && let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
@@ -104,7 +117,14 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
             metric_error = Some(e);
         }
         watch.go_on()
-    });
+    };
+    // As in simulate: the paper's controller on clean sensors runs as the core's own loop.
+    let result = match &mut controller {
+        Loop::Clean(Law::Paper(c)) => {
+            dsmc_core::simulate_while(c, plant, reference, x0, config, &mut on_sample)
+        }
+        other => dsmc_core::simulate_while(other, plant, reference, x0, config, &mut on_sample),
+    };
     match (result, metric_error) {
         (Err(e), _) if e.error == dsmc_core::Error::Stopped => failed("cancelled".to_owned()),
         (Err(e), _) => failed(crate::simulate::simulation_error(e, &law).to_string()),
