@@ -25,10 +25,14 @@ impl<R: Real> Clock<R> {
     }
 
     /// The clock at tau with compensation `carry` (from [`Clock::parts`]: a saved clock restored).
-    /// Errors: a non-finite or negative tau, or a non-finite carry.
+    /// Errors: a non-finite or negative tau, or a carry that is not finite or exceeds tau in
+    /// magnitude (a real one is a rounding error of tau; a larger one could turn tau negative).
     pub fn from_parts(tau: R, carry: R) -> Result<Self, crate::Error> {
         crate::error::non_negative(tau, "tau")?;
         crate::error::finite(carry, "clock carry")?;
+        if carry.abs() > tau {
+            return Err(crate::Error::OutOfRange { name: "clock carry", range: "[-tau, tau]" });
+        }
         Ok(Self { tau, carry })
     }
 

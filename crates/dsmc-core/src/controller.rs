@@ -53,7 +53,7 @@ impl<R: Real> Controller<R> {
     /// A controller in a given state, such as one saved from [`Controller::config`],
     /// [`Controller::state`] and [`Controller::fit`] (across a reboot, or a process boundary).
     /// Errors: an invalid `config`, a non-finite state, u past the output limit, chi^ outside its
-    /// bound, or a fit whose terminal time is not the configuration's.
+    /// bound, or a fit whose terminal time is not the configuration's or whose clock is past it.
     pub fn from_parts(config: Config<R>, state: State<R>, fit: Option<Fit<R>>) -> Result<Self, Error> {
         config.validate()?;
         let started = config.started_from(state.u)?;
@@ -74,6 +74,9 @@ impl<R: Real> Controller<R> {
                 name: "fit",
                 range: "a terminal function of the configuration's T",
             });
+        }
+        if fit.is_some_and(|fit| fit.clock.tau() > config.terminal_time) {
+            return Err(Error::OutOfRange { name: "fit clock", range: "[0, T]: the clock stops at T" });
         }
         Ok(Self { config, state: State { u: started.u, ..state }, fit })
     }

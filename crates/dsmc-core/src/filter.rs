@@ -19,7 +19,9 @@ impl<R: Real> Butterworth2<R> {
     /// The design for `cutoff_hz` at step `dt` (the caller checks 0 < cutoff < Nyquist).
     /// Cost: one `tan`, one division, about 10 flops.
     pub(crate) fn new(cutoff_hz: R, dt: R) -> Self {
-        let k = (R::pi() * cutoff_hz * dt).tan();
+        // cutoff dt first: below 1/2, so that pi times it cannot overflow (cutoff = 1e308 Hz with
+        // dt = 1e-309 s is admissible).
+        let k = (R::pi() * (cutoff_hz * dt)).tan();
         let sqrt2 = lit::<R>(2.0).sqrt();
         let norm = R::one() / (R::one() + sqrt2 * k + k * k);
         Self {

@@ -121,7 +121,8 @@ impl<R: Real> SineOscillator<R> {
         self.sine.at_phase(self.phase())
     }
 
-    /// One step of `dt` (any sign; the phase is reduced into [0, 2 pi) again). Cost: about 12 flops.
+    /// One step of `dt` (any sign; the phase is reduced into [0, 2 pi) again; a non-finite dt makes
+    /// it NaN). Cost: about 12 flops (one `%` for a step of more than ten turns).
     #[inline]
     pub fn advance(&mut self, dt: R) {
         self.add(self.sine.omega * dt);
@@ -135,6 +136,13 @@ impl<R: Real> SineOscillator<R> {
         self.hi = sum;
         self.lo += error;
         let (two_pi_hi, two_pi_lo) = (lit::<R>(Self::TWO_PI_HI), lit::<R>(Self::TWO_PI_LO));
+        // An increment of many turns (a huge dt or omega) at once: the subtractions below would
+        // take that many iterations, forever where hi - 2 pi rounds back to hi. Its phase has lost
+        // all resolution anyway; reduce it whole (NaN for a non-finite one, which ends the loops).
+        if !(self.hi.abs() < lit::<R>(64.0)) {
+            self.hi = (self.hi + self.lo) % R::two_pi();
+            self.lo = R::zero();
+        }
         while self.hi >= two_pi_hi {
             self.hi -= two_pi_hi;
             self.lo -= two_pi_lo;

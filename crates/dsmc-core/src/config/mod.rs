@@ -96,7 +96,7 @@ pub struct Config<R> {
     pub u0: R,
     /// Optional output limit u_max > 0: |u| <= u_max, with u' held at 0 while it pushes past it.
     pub output_limit: Option<R>,
-    /// A step fails with [`Error::SingularInputGain`] when |b(x, t)| < min_input_gain (> 0).
+    /// A step fails with [`Error::SingularInputGain`] when |b(x, t)| < min_input_gain (in (0, 1e9]).
     pub min_input_gain: R,
 }
 
@@ -141,7 +141,8 @@ impl<R: Real> Config<R> {
 
     /// Checks every bound documented on the fields, and the ranges in which every step can be
     /// computed without overflow: gains and strictly positive settings in [1e-9, 1e9], the others
-    /// (gamma, kappa, chi, chi^(0), the drift guard) 0 to 1e9, |u0| <= 1e9, T in [1e-6, 1e6] s.
+    /// (gamma, kappa, chi, chi^(0), the drift guard) 0 to 1e9, |u0| <= 1e9, T in [1e-6, 1e6] s,
+    /// min_input_gain in (0, 1e9].
     pub fn validate(&self) -> Result<(), Error> {
         validation::config(&self.map(to_f64))
     }

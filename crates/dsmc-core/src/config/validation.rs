@@ -7,7 +7,8 @@
 //! configuration could never take a step. The ranges keep every step computable in f32:
 //! - gains and settings that are strictly positive: [1e-9, 1e9];
 //! - the other settings (gamma, kappa, chi, chi^(0), the drift guard, u0): 0 or up to 1e9;
-//! - the terminal time T: [1e-6, 1e6] s (T^-5 stays below f32's 3.4e38 with errors up to 1e8).
+//! - the terminal time T: [1e-6, 1e6] s (T^-5 stays below f32's 3.4e38 with errors up to 1e8);
+//! - min_input_gain: (0, 1e9] (so that b u0 stays finite for an admissible b).
 
 use crate::adaptation::DriftGuard;
 use crate::error::Error;
@@ -125,6 +126,10 @@ pub(crate) const fn config(c: &Config<f64>) -> Result<(), Error> {
     check!(finite(c.min_input_gain, "min_input_gain"));
     if c.min_input_gain <= 0.0 {
         return Err(Error::NotPositive("min_input_gain"));
+    }
+    // Above 1e9, b u0 (|b| >= min_input_gain, |u0| up to 1e9) could overflow at every step.
+    if c.min_input_gain > GAIN_MAX {
+        return Err(Error::OutOfRange { name: "min_input_gain", range: "(0, 1e9]" });
     }
     Ok(())
 }

@@ -54,6 +54,7 @@ pub fn simulate_while<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, con
 ) -> Result<SMatrix<R, N, 2>, SimError<R>> {
     let fail = |error| SimError { step: 0, t: config.t0, error };
     crate::error::positive(config.dt, "dt").map_err(fail)?;
+    config.check_times().map_err(fail)?;
     // A non-finite initial state is a bad input, not a divergence of the loop.
     for v in x0.iter() {
         crate::error::finite(*v, "x0").map_err(fail)?;

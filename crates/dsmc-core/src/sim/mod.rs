@@ -41,7 +41,8 @@ pub enum AccelerationSource {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig<R> {
     /// Start time, s: where the plant and the reference are evaluated first. The controller never
-    /// sees it (it keeps its own time from dt).
+    /// sees it (it keeps its own time from dt). The run is refused unless every t0 + k dt resolves
+    /// dt: |t| eps <= dt / 16 (at dt = 1 ms, |t| up to 2.8e11 s in f64, 520 s in f32).
     pub t0: R,
     /// Step (the sampling period in sampled mode) > 0, s.
     pub dt: R,
@@ -73,6 +74,25 @@ impl<R: Real> SimConfig<R> {
             acceleration,
             divergence_bound: lit(1e6),
         })
+    }
+
+    /// `Err` unless the sample times t0 + k dt are finite and resolve dt over the whole run:
+    /// |t| eps <= dt / 16, so that each lies within a sixteenth of a step of its exact value and
+    /// they strictly increase (past that, t0 = 1e17 s, the plant and reference would be evaluated
+    /// at one repeated time). In f64 at dt = 1 ms: |t| up to 2.8e11 s; in f32, 520 s.
+    pub(crate) fn check_times(&self) -> Result<(), Error> {
+        finite(self.t0, "t0")?;
+        let (t0, dt) = (crate::real::to_f64(self.t0), crate::real::to_f64(self.dt));
+        let end = t0 + self.steps as f64 * dt;
+        let eps = crate::real::to_f64(R::default_epsilon());
+        if t0.abs().max(end.abs()) * eps <= dt / 16.0 {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name: "sample time t0 + k dt",
+                range: "|t| eps <= dt / 16 over the run, so that the times resolve dt",
+            })
+        }
     }
 
     /// `Err(Diverged)` unless both entries of the plant state `x` are within the bound.
@@ -122,7 +142,8 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 /// Runs the closed loop from plant state `x0`, calling `record` for each of the `steps + 1` samples,
 /// and returns the final plant state. The controller continues from its current state (a fresh one
 /// fits its terminal function at the first sample) and holds the final state afterwards; if the run
-/// fails, the controller is left as it was.
+/// fails, the controller is left as it was. Errors before the first sample: dt or the divergence
+/// bound not > 0, a non-finite x0, or sample times that cannot resolve dt (see [`SimConfig`]'s t0).
 ///
 /// Cost per step: continuous, four law evaluations and eight model evaluations (the model and the
 /// true acceleration at each RK4 stage), and four more of each at the end T of the terminal
@@ -154,6 +175,7 @@ pub fn simulate_while<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
 ) -> Result<[R; 2], SimError<R>> {
     let fail = |error| SimError { step: 0, t: config.t0, error };
     positive(config.dt, "dt").map_err(fail)?;
+    config.check_times().map_err(fail)?;
     positive(config.divergence_bound, "divergence_bound").map_err(fail)?;
     // A non-finite initial state is a bad input, not a divergence of the loop.
     for v in x0 {
