@@ -143,16 +143,33 @@ impl<R: Real> SineOscillator<R> {
             self.hi = (self.hi + self.lo) % R::two_pi();
             self.lo = R::zero();
         }
-        while self.hi >= two_pi_hi {
+        // Reduce the phase itself, hi + lo renormalised so that hi is the phase rounded: comparing
+        // hi alone let the phase end a hair outside [0, 2 pi), by lo, after a wrap. Subtracting the
+        // 16-bit TWO_PI_HI from a phase in [2 pi, 4 pi) is exact.
+        let two_pi = two_pi_hi + two_pi_lo;
+        self.renormalize();
+        while self.hi >= two_pi {
             self.hi -= two_pi_hi;
             self.lo -= two_pi_lo;
+            self.renormalize();
         }
         while self.hi < R::zero() {
             self.hi += two_pi_hi;
             self.lo += two_pi_lo;
+            self.renormalize();
         }
+        // A phase a hair below 0 that rounded onto 2 pi on the way back: that is phase 0.
+        if self.hi >= two_pi {
+            (self.hi, self.lo) = (R::zero(), R::zero());
+        }
+    }
+
+    /// hi + lo as hi = the sum rounded and lo = its rounding error (two-sum: exact in any order
+    /// of magnitude), so that the phase hi + lo rounds to hi.
+    fn renormalize(&mut self) {
         let total = self.hi + self.lo;
-        self.lo -= total - self.hi;
+        let bv = total - self.hi;
+        self.lo = (self.hi - (total - bv)) + (self.lo - bv);
         self.hi = total;
     }
 }

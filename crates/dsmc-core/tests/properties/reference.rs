@@ -16,9 +16,9 @@ fn oscillate<R: Real>(sine: [f64; 4], steps: &[f64]) -> Result<u64, TestCaseErro
     for &dt in steps {
         o.advance(cast(dt));
         finite &= (omega * cast::<R>(dt)).is_finite();
-        let p = to_f64(o.phase());
         if finite {
-            prop_assert!((0.0..=std::f64::consts::TAU * (1.0 + 1e-6)).contains(&p), "phase {p} after {dt}");
+            let p = o.phase();
+            prop_assert!(p >= R::zero() && p < R::two_pi(), "phase {} after {dt}", to_f64(p));
             let v = o.values();
             // |x1d^(k)| <= |offset| + |amplitude| max(1, |omega|)^3: finite when that is.
             let w = omega.abs().max(R::one());

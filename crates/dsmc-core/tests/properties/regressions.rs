@@ -90,6 +90,56 @@ fn huge_oscillator_steps_end() {
     assert!((o.phase() - 0.25).abs() < 1e-12, "{}", o.phase());
 }
 
+/// The long run (62,500 cases) found the oscillator's phase outside [0, 2 pi): the reduction
+/// compared only its high part, so after a wrap the phase hi + lo ended 9e-5 past 2 pi. The
+/// shrunk case, with omega = 15.6 rad/s.
+#[test]
+fn oscillator_phases_stay_in_one_turn() {
+    let sine = Sine { amplitude: 0.0, omega: 15.617726630299577, phase: 6.606443799811281, offset: 0.0 };
+    let steps = [
+        0.0002677534796053908,
+        0.00013646244092270322,
+        0.08717018226484556,
+        0.0073150228123806775,
+        0.001,
+        0.004040984823922621,
+        0.05454706406841548,
+        0.06412087974876776,
+        0.001,
+        0.0011010700173034902,
+        0.001,
+        4.396993301629827e-5,
+        1.8998086880315347e-5,
+        0.0021957089541667137,
+        4.654939950072844e-5,
+        4.9936007597804395e-5,
+        0.0002582366198801334,
+        8.523316801633618,
+        0.009495769223951548,
+        0.04079031957177276,
+        0.04865157452196211,
+        3.6889128824230884e-5,
+        0.071630306868581,
+        0.013997913225373543,
+        6.630694257277996e-5,
+        0.003929600726327269,
+        5.089736840117259,
+        -7.60967935787443,
+    ];
+    let mut o = SineOscillator::new(sine);
+    let mut exact = sine.phase;
+    for dt in steps {
+        o.advance(dt);
+        exact += sine.omega * dt;
+        let p = o.phase();
+        assert!((0.0..std::f64::consts::TAU).contains(&p), "phase {p} after {dt}");
+        // The same angle as the plain sum, to the plain sum's own rounding.
+        let reduced = exact.rem_euclid(std::f64::consts::TAU);
+        let gap = (p - reduced).abs().min(std::f64::consts::TAU - (p - reduced).abs());
+        assert!(gap < 1e-12, "phase {p} vs {reduced}");
+    }
+}
+
 /// The Butterworth design multiplied pi by the cutoff first: cutoff 1.7e308 Hz with dt = 1e-309 s
 /// (cutoff dt = 0.17, admissible) overflowed to a NaN filter that refused every sample.
 #[test]
