@@ -139,7 +139,7 @@ impl<R: Real> SineOscillator<R> {
         // An increment of many turns (a huge dt or omega) at once: the subtractions below would
         // take that many iterations, forever where hi - 2 pi rounds back to hi. Its phase has lost
         // all resolution anyway; reduce it whole (NaN for a non-finite one, which ends the loops).
-        if !(self.hi.abs() < lit::<R>(64.0)) {
+        if !self.hi.is_finite() || self.hi.abs() >= lit::<R>(64.0) {
             self.hi = (self.hi + self.lo) % R::two_pi();
             self.lo = R::zero();
         }

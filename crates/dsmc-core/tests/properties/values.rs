@@ -186,13 +186,16 @@ pub fn spoil(config: Config<f64>, which: usize, pick: usize) -> Config<f64> {
         }
         12 => {
             // A bound below chi^(0), or a bad bound.
-            let max = if pick % 2 == 0 { Some(gain) } else { Some(1.0) };
+            let max = if pick.is_multiple_of(2) { Some(gain) } else { Some(1.0) };
             let guard = DriftGuard { dead_zone: 0.0, leakage: 0.0, max };
             c.adaptation = Adaptation::Adaptive { psi: 1.0, chi_hat0: 2.0, guard }
         }
         13 => c.terminal_time = [f64::NAN, 0.0, -1.0, 9.9e-7, 1e-70, 1.01e6, 1e200, f64::INFINITY][pick % 8],
         14 => c.u0 = [f64::NAN, f64::INFINITY, 1.01e9, -1e200, f64::MIN][pick % 5],
-        15 => c.output_limit = Some(if pick % 2 == 0 { gain } else { c.u0.abs() * 0.5 + f64::MIN_POSITIVE }),
+        15 => {
+            c.output_limit =
+                Some(if pick.is_multiple_of(2) { gain } else { c.u0.abs() * 0.5 + f64::MIN_POSITIVE })
+        }
         _ => c.min_input_gain = [f64::NAN, 0.0, -1.0, f64::INFINITY, 1.01e9, 1e300][pick % 6],
     }
     c
