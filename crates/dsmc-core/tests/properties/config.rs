@@ -10,7 +10,7 @@ use proptest::test_runner::TestCaseError;
 
 use crate::inputs::{output_finite, state_finite};
 use crate::runner::check;
-use crate::values::{any_config, cast, config, log_uniform, spoil};
+use crate::values::{any_config, cast, config, config_as, log_uniform, spoil};
 
 /// A plant near equilibrium under u0 (f = -b u0 + a moderate offset), moderate errors and
 /// partials, |b| from max(1, min_input_gain) to 10 times that: inputs every valid configuration
@@ -71,7 +71,7 @@ fn step_benign<R: Real>(c: &mut Controller<R>, i: &Benign) -> Result<dsmc_core::
 
 /// The first step on benign inputs succeeds with finite outputs and state.
 fn first_step<R: Real>(config: &Config<f64>, i: &Benign) -> Result<(), TestCaseError> {
-    let Ok(mut c) = Controller::<R>::new(config.map(cast::<R>)) else {
+    let Ok(mut c) = Controller::<R>::new(config_as(config)) else {
         // f32 rounds some edges out of range (1e-9 becomes 9.99e-10): that must be an error, not a panic.
         return Ok(());
     };

@@ -8,7 +8,7 @@ use proptest::test_runner::TestCaseError;
 use crate::checks::controller_invariants;
 use crate::inputs::{StepInputs, output_finite, step_inputs};
 use crate::runner::check;
-use crate::values::{any_config, cast, config, log_uniform, to_f64, wild};
+use crate::values::{any_config, cast, config, config_as, log_uniform, to_f64, wild};
 
 /// One call on a running controller.
 #[derive(Clone, Copy, Debug)]
@@ -47,7 +47,7 @@ pub fn run_ops<R: Real>(mut c: Controller<R>, ops: &[Op]) -> Result<u64, TestCas
                 Ok(None)
             }
             Op::StartFrom(u) => c.start_from(cast(*u)).map(|()| None),
-            Op::SetConfig(config) => c.set_config(config.map(cast)).map(|()| None),
+            Op::SetConfig(config) => c.set_config(config_as(config)).map(|()| None),
         };
         match result {
             Ok(out) => {
@@ -79,7 +79,7 @@ fn f64_controller_sequences() {
 #[test]
 fn f32_controller_sequences() {
     check("f32_controller_sequences", 400, sequences(), |(config, ops)| {
-        match Controller::<f32>::new(config.map(cast)) {
+        match Controller::<f32>::new(config_as(&config)) {
             Ok(c) => run_ops(c, &ops),
             Err(_) => Ok(1),
         }
@@ -119,7 +119,7 @@ fn saved() -> impl Strategy<Value = Saved> {
 
 /// Restores `saved` in precision R; a restored controller holds the invariants and steps as any.
 fn restore_and_run<R: Real>(saved: &Saved, ops: &[Op]) -> Result<u64, TestCaseError> {
-    let config = saved.config.map(cast::<R>);
+    let config = config_as::<R>(&saved.config);
     let state =
         State { u: cast(saved.state[0]), integral_s: cast(saved.state[1]), chi_hat: cast(saved.state[2]) };
     let fit = match (

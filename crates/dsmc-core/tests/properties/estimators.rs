@@ -9,7 +9,7 @@ use proptest::test_runner::TestCaseError;
 
 use crate::inputs::{StepInputs, model_as, output_finite, state_finite, step_inputs};
 use crate::runner::check;
-use crate::values::{cast, config, gain, log_uniform, mostly, wild};
+use crate::values::{cast, config, config_as, gain, log_uniform, mostly, wild};
 
 #[derive(Clone, Copy, Debug)]
 struct Design {
@@ -121,7 +121,7 @@ fn estimated_run<R: Real>(
     d: &Design,
     samples: &[(f64, StepInputs, f64)],
 ) -> Result<u64, TestCaseError> {
-    let (Ok(mut c), Ok(mut e)) = (Controller::<R>::new(config.map(cast)), d.build::<R>()) else {
+    let (Ok(mut c), Ok(mut e)) = (Controller::<R>::new(config_as(config)), d.build::<R>()) else {
         return Ok(1);
     };
     for (x1, i, _) in samples {

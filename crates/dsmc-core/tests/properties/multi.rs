@@ -7,7 +7,7 @@ use proptest::test_runner::TestCaseError;
 
 use crate::inputs::{output_finite, reference, state_finite};
 use crate::runner::check;
-use crate::values::{any_config, cast, config, dt, log_uniform, mostly, wild};
+use crate::values::{any_config, cast, config, config_as, dt, log_uniform, mostly, wild};
 
 /// B = R(theta) diag(s, s / kappa) R(phi)^T: condition number kappa from 1 to 1e20 (past f32's and
 /// f64's limit), sometimes an entry replaced by anything.
@@ -143,7 +143,7 @@ fn invariants<R: Real>(c: &MultiController<R, 2>) -> Result<(), TestCaseError> {
 }
 
 fn run<R: Real>(configs: [Config<f64>; 2], ops: &[MultiOp]) -> Result<u64, TestCaseError> {
-    let Ok(mut c) = MultiController::<R, 2>::new(MultiConfig { channels: configs.map(|c| c.map(cast)) })
+    let Ok(mut c) = MultiController::<R, 2>::new(MultiConfig { channels: configs.map(|c| config_as(&c)) })
     else {
         return Ok(1);
     };
@@ -164,7 +164,7 @@ fn run<R: Real>(configs: [Config<f64>; 2], ops: &[MultiOp]) -> Result<u64, TestC
             }
             MultiOp::StartFrom(u) => c.start_from(u.map(cast)).map(|()| None),
             MultiOp::SetConfig(configs) => {
-                c.set_config(MultiConfig { channels: configs.map(|c| c.map(cast)) }).map(|()| None)
+                c.set_config(MultiConfig { channels: configs.map(|c| config_as(&c)) }).map(|()| None)
             }
         };
         match result {

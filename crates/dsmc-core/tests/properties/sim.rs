@@ -15,7 +15,7 @@ use proptest::test_runner::TestCaseError;
 
 use crate::inputs::output_finite;
 use crate::runner::check;
-use crate::values::{cast, config, log_uniform, mostly, signed, wild};
+use crate::values::{cast, config, config_as, log_uniform, mostly, signed, wild};
 
 #[derive(Clone, Copy, Debug)]
 struct Run {
@@ -139,7 +139,7 @@ fn simulate_all<R: Real>(
     run: &Run,
 ) -> Result<u64, TestCaseError> {
     match kind {
-        0 => match Controller::<R>::new(config.map(cast)) {
+        0 => match Controller::<R>::new(config_as(config)) {
             Ok(mut c) => simulate_law(&mut c, run),
             Err(_) => Ok(1),
         },
@@ -165,7 +165,7 @@ fn simulations() {
 }
 
 fn simulate_arm<R: Real>(configs: &[dsmc_core::Config<f64>; 2], run: &Run) -> Result<u64, TestCaseError> {
-    let Ok(mut c) = MultiController::<R, 2>::new(MultiConfig { channels: configs.map(|c| c.map(cast)) })
+    let Ok(mut c) = MultiController::<R, 2>::new(MultiConfig { channels: configs.map(|c| config_as(&c)) })
     else {
         return Ok(1);
     };

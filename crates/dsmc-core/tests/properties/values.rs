@@ -209,6 +209,16 @@ pub fn any_config() -> impl Strategy<Value = (Config<f64>, bool)> {
     ]
 }
 
+/// `c` in precision R, each value rounded up where R cannot hold it (f32: 1e-9 becomes the
+/// smallest f32 above it rather than below), so that a configuration at the edge of a range stays
+/// there instead of falling out of it.
+pub fn config_as<R: Real>(c: &Config<f64>) -> Config<R> {
+    c.map(|x| {
+        let y: R = cast(x);
+        if to_f64(y) < x { y + y.abs() * R::default_epsilon() } else { y }
+    })
+}
+
 /// `x` as f64 (exact).
 pub fn to_f64<R: Real>(x: R) -> f64 {
     nalgebra::try_convert(x).unwrap_or(f64::NAN)
