@@ -35,7 +35,8 @@ use crate::reference::step_reference;
 /// remedies one by one. `switching` is "saturation" (eq. 28, boundary layer phi) or "sign" (eq.
 /// 13). `output_limit` bounds |u| (u' held at 0 while it pushes past it). A step fails where
 /// |b(x, t)| < min_input_gain. Raises DsmcError for an invalid value (every gain must lie in
-/// [1e-9, 1e9], T in [1e-6, 1e6] s), DsmcTypeError for keywords that do not go together.
+/// [1e-9, 1e9], T in [1e-6, 1e6] s, min_input_gain in (0, 1e9]), DsmcTypeError for keywords that
+/// do not go together.
 #[pyclass(name = "Controller", module = "dsmc")]
 #[derive(Clone)]
 pub struct PyController {
