@@ -5,10 +5,10 @@
 //! estimators, `simulate` and `metrics`, in f64 and f32.
 //!
 //! `PROPTEST_CASES` sets the cases of every property (the quick default is a few hundred each);
-//! the long run, about 10^6 cases in all (see docs/reliability.md):
+//! the long run, 16 properties x 62,500 = 10^6 cases (docs/reliability.md):
 //!
 //! ```sh
-//! PROPTEST_CASES=77000 cargo test --release -p dsmc-core --test properties -- --nocapture
+//! PROPTEST_CASES=62500 cargo test --release -p dsmc-core --test properties -- --nocapture
 //! ```
 
 mod baselines;
