@@ -121,7 +121,8 @@ impl<R: Real> SineOscillator<R> {
         self.sine.at_phase(self.phase())
     }
 
-    /// One step of `dt` (any sign; the phase is reduced into [0, 2 pi) again). Cost: about 12 flops.
+    /// One step of `dt` (any sign; the phase is reduced into [0, 2 pi) again; a non-finite dt makes
+    /// it NaN). Cost: about 12 flops (one `%` for a step of more than ten turns).
     #[inline]
     pub fn advance(&mut self, dt: R) {
         self.add(self.sine.omega * dt);
@@ -135,16 +136,40 @@ impl<R: Real> SineOscillator<R> {
         self.hi = sum;
         self.lo += error;
         let (two_pi_hi, two_pi_lo) = (lit::<R>(Self::TWO_PI_HI), lit::<R>(Self::TWO_PI_LO));
-        while self.hi >= two_pi_hi {
+        // An increment of many turns (a huge dt or omega) at once: the subtractions below would
+        // take that many iterations, forever where hi - 2 pi rounds back to hi. Its phase has lost
+        // all resolution anyway; reduce it whole (NaN for a non-finite one, which ends the loops).
+        if !self.hi.is_finite() || self.hi.abs() >= lit::<R>(64.0) {
+            self.hi = (self.hi + self.lo) % R::two_pi();
+            self.lo = R::zero();
+        }
+        // Reduce the phase itself, hi + lo renormalised so that hi is the phase rounded: comparing
+        // hi alone let the phase end a hair outside [0, 2 pi), by lo, after a wrap. Subtracting the
+        // 16-bit TWO_PI_HI from a phase in [2 pi, 4 pi) is exact.
+        let two_pi = two_pi_hi + two_pi_lo;
+        self.renormalize();
+        while self.hi >= two_pi {
             self.hi -= two_pi_hi;
             self.lo -= two_pi_lo;
+            self.renormalize();
         }
         while self.hi < R::zero() {
             self.hi += two_pi_hi;
             self.lo += two_pi_lo;
+            self.renormalize();
         }
+        // A phase a hair below 0 that rounded onto 2 pi on the way back: that is phase 0.
+        if self.hi >= two_pi {
+            (self.hi, self.lo) = (R::zero(), R::zero());
+        }
+    }
+
+    /// hi + lo as hi = the sum rounded and lo = its rounding error (two-sum: exact in any order
+    /// of magnitude), so that the phase hi + lo rounds to hi.
+    fn renormalize(&mut self) {
         let total = self.hi + self.lo;
-        self.lo -= total - self.hi;
+        let bv = total - self.hi;
+        self.lo = (self.hi - (total - bv)) + (self.lo - bv);
         self.hi = total;
     }
 }
