@@ -13,8 +13,8 @@ pub enum Error {
     Negative(&'static str),
     /// The exponent eta of the reaching law lies outside (0, 1) (eq. 21).
     ExponentOutOfRange,
-    /// A setting lies outside the range in which every step can be computed without overflow,
-    /// in f32 as in f64 (products and quotients of settings such as 1 / (kd g2) and T^-5).
+    /// A setting or a state lies outside its admissible range; `range` says which and why (for
+    /// the settings: where every step can be computed without overflow, in f32 as in f64).
     OutOfRange {
         /// The setting.
         name: &'static str,
@@ -51,11 +51,7 @@ impl fmt::Display for Error {
             Error::NotPositive(name) => write!(f, "{name} must be > 0"),
             Error::Negative(name) => write!(f, "{name} must be >= 0"),
             Error::ExponentOutOfRange => write!(f, "eta must lie in (0, 1) (eq. 21)"),
-            Error::OutOfRange { name, range } => write!(
-                f,
-                "{name} must lie in {range}: outside it some step would overflow (the law divides by \
-                 kd g2 and by powers of T)"
-            ),
+            Error::OutOfRange { name, range } => write!(f, "{name} must lie in {range}"),
             Error::InitialOutputOutsideLimit => write!(f, "|u0| must not exceed the output limit"),
             Error::SingularInputGain => write!(
                 f,

@@ -18,9 +18,12 @@ use crate::{Adaptation, Config, Gains, Switching};
 pub(crate) const GAIN_MIN: f64 = 1e-9;
 /// Upper bound of every gain and setting.
 pub(crate) const GAIN_MAX: f64 = 1e9;
-const GAIN_RANGE: &str = "[1e-9, 1e9]";
-const SETTING_RANGE: &str = "[0, 1e9]";
-const TERMINAL_TIME_RANGE: &str = "[1e-6, 1e6] s";
+const GAIN_RANGE: &str =
+    "[1e-9, 1e9]: outside it some step would overflow (the law divides by kd g2 and by powers of T)";
+const SETTING_RANGE: &str =
+    "[0, 1e9]: outside it some step would overflow (the law divides by kd g2 and by powers of T)";
+const TERMINAL_TIME_RANGE: &str =
+    "[1e-6, 1e6] s: outside it some step would overflow (the law divides by kd g2 and by powers of T)";
 
 /// `?` for `const fn`.
 macro_rules! check {
@@ -115,7 +118,7 @@ pub(crate) const fn config(c: &Config<f64>) -> Result<(), Error> {
     check!(terminal_time(c.terminal_time));
     check!(finite(c.u0, "u0"));
     if c.u0 < -GAIN_MAX || c.u0 > GAIN_MAX {
-        return Err(Error::OutOfRange { name: "u0", range: "[-1e9, 1e9]" });
+        return Err(Error::OutOfRange { name: "u0", range: "[-1e9, 1e9]: outside it b u0 could overflow" });
     }
     if let Some(limit) = c.output_limit {
         check!(gain(limit, "output_limit"));
@@ -129,7 +132,10 @@ pub(crate) const fn config(c: &Config<f64>) -> Result<(), Error> {
     }
     // Above 1e9, b u0 (|b| >= min_input_gain, |u0| up to 1e9) could overflow at every step.
     if c.min_input_gain > GAIN_MAX {
-        return Err(Error::OutOfRange { name: "min_input_gain", range: "(0, 1e9]" });
+        return Err(Error::OutOfRange {
+            name: "min_input_gain",
+            range: "(0, 1e9]: above it b u0 could overflow on every step",
+        });
     }
     Ok(())
 }
