@@ -85,6 +85,16 @@ def dsmc_simulate(mode: str = "sampled") -> dsmc.Simulation:
     )
 
 
+def dsmc_simulate_some() -> dsmc.Simulation:
+    """simulate recording the signals a tracking study plots (t, x, u, e) instead of all 28 values
+    per sample: the cost of the loop itself, without 2.2 MB of fresh memory per run."""
+    controller = dsmc.Controller.paper(T)
+    return dsmc.simulate(
+        controller, dsmc.InvertedPendulum(), dsmc.Sine.paper(), X0, horizon=HORIZON, dt=DT, mode="sampled",
+        record=["x", "u", "e"],
+    )
+
+
 def dsmc_simulate_continuous() -> dsmc.Simulation:
     return dsmc_simulate("continuous")
 
@@ -330,6 +340,9 @@ def check(results: dict) -> dict:
     gap = max(_relative_gap(plain[:, 1], sim.x[:, 0]), _relative_gap(plain[:, 2], sim.x[:, 1]), _relative_gap(plain[:, 3], sim.u))
     assert gap <= RELATIVE, f"the plain-Python loop differs from simulate: {gap:.1e}"
     notes["plain python"] = (_max_error_after(plain[:, 0], plain[:, 1] - 0.5 * np.sin(plain[:, 0])), f"= simulate to {gap:.0e}")
+    some = results["simulate (t, x, u, e)"]
+    assert np.array_equal(some.u, sim.u) and np.array_equal(some.x, sim.x) and some.sigma is None
+    notes["simulate (t, x, u, e)"] = (_max_error_after(some.t, some.e), "= simulate exactly")
     notes["core loop"] = (None, "the same loop, nothing recorded")
     if "core loop (continuous)" in results:
         notes["core loop (continuous)"] = (None, "the same loop, nothing recorded")
@@ -360,6 +373,7 @@ def check(results: dict) -> dict:
 
 ROWS = {
     "simulate": ("dsmc.simulate(mode=\"sampled\")", dsmc_simulate),
+    "simulate (t, x, u, e)": ("dsmc.simulate(mode=\"sampled\", record=[\"x\", \"u\", \"e\"])", dsmc_simulate_some),
     "core loop": ("dsmc-core's own loop (study bench), in the extension", core_loop),
     "plain python": ("plain-Python loop: floats and math, by hand", plain_python_sampled),
     "step loop": ("Python loop: Controller.step + InvertedPendulum.step", dsmc_step_loop),
@@ -503,10 +517,11 @@ def main() -> None:
     for name, least in (("plain python", 50), ("opensmc", 200)):
         ratio = median[name] / median["simulate"]
         print(f"target dsmc.simulate >= {least}x faster than {name}: {ratio:,.0f}x, {'met' if ratio >= least else 'MISSED'}")
-    for mode in ("", " (continuous)"):
-        if f"core loop{mode}" in median:
-            ratio = median[f"simulate{mode}"] / median[f"core loop{mode}"]
-            print(f"target dsmc.simulate{mode} <= 1.10x the core's own loop: {ratio:.2f}x, {'met' if ratio <= 1.10 else 'MISSED'}")
+    for row, core in (("simulate", "core loop"), ("simulate (t, x, u, e)", "core loop"),
+                      ("simulate (continuous)", "core loop (continuous)")):
+        if core in median:
+            ratio = median[row] / median[core]
+            print(f"target dsmc.{row} <= 1.10x the core's own loop: {ratio:.2f}x, {'met' if ratio <= 1.10 else 'MISSED'}")
     per_sample = median["step loop"] / SAMPLES
     verdict = "met" if per_sample < 3e-6 else "MISSED"
     print(f"target Python step loop < 3 µs per sample: {per_sample * 1e6:.2f} µs, {verdict}")
