@@ -55,11 +55,10 @@ fn sin_cos_is_within_one_ulp_of_libm_over_its_range() {
         "f64 sin_cos over {} points: max error {worst_sin:.3} ulp (sin), {worst_cos:.3} ulp (cos), {worst_abs:.2e} absolute; {above_one} points above 1 ulp",
         all.len()
     );
-    // fdlibm's kernels are within 1 ulp; the reduction's rounding grows with k and adds one more
-    // near |x| = 1e6 (3 of the 1.5 million points here, all with |r| near pi/4).
-    assert!(worst_sin <= 2.0 && worst_cos <= 2.0, "sin {worst_sin} ulp, cos {worst_cos} ulp");
-    assert!(above_one * 100_000 <= all.len(), "{above_one} points above 1 ulp");
-    assert!(worst_abs <= 2.3e-16, "{worst_abs}");
+    // fdlibm's kernels are within 1 ulp of the true value, libm within half an ulp of it: at most
+    // one ulp apart where both round the same way, which is what the points here show.
+    assert!(worst_sin <= 1.0 && worst_cos <= 1.0, "sin {worst_sin} ulp, cos {worst_cos} ulp");
+    assert!(worst_abs <= 1.2e-16, "{worst_abs}");
 }
 
 #[test]

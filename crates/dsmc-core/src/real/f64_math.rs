@@ -4,9 +4,8 @@
 //! its disturbance at three instants, the reference); glibc's `sincos`, `sin` and `cos` take about
 //! 115, 81 and 87 instructions a call, two thirds of the sample. This one takes about 40 for both:
 //! a Cody-Waite reduction by pi/2 carried in two doubles, then fdlibm's minimax polynomials of sin
-//! and cos on |r| <= pi/4 with the reduction's tail folded in. Within 2 ulp of libm for |x| <= 1e6
-//! and 1 ulp at all but 3 of the 1.5 million points `tests/f64_math.rs` tries (all near |x| = 1e6),
-//! 2.2e-16 absolute; outside that range, libm.
+//! and cos on |r| <= pi/4 with the reduction's tail folded in. Within 1 ulp of libm over |x| <= 1e6
+//! at the 1.5 million points `tests/f64_math.rs` tries (1.1e-16 absolute); outside, libm.
 
 /// pi/2 = P1 + P2 + P2_TAIL: P1 and P2 hold 33 bits each, so k P1 and k P2 are exact for
 /// |k| < 2^20; P2_TAIL is the rest, rounded.
@@ -77,7 +76,13 @@ fn reduce(x: f64) -> Option<(u32, f64, f64)> {
     let b = kf * P2;
     let r = a - b;
     let tail = ((a - r) - b) - kf * P2_TAIL;
-    Some((shifted.to_bits() as u32, r, tail))
+    // Renormalized, so that the tail lies within half an ulp of r, as the kernels assume (a zero
+    // tail leaves r as it is: -0 + 0 would lose sin(-0) = -0).
+    if tail == 0.0 {
+        return Some((shifted.to_bits() as u32, r, tail));
+    }
+    let sum = r + tail;
+    Some((shifted.to_bits() as u32, sum, tail - (sum - r)))
 }
 
 /// (sin x, cos x) for |x| <= 1e6; `None` outside (or for a non-finite x).

@@ -16,7 +16,7 @@ use nalgebra::{ComplexField, RealField};
 /// powf and cbrt are the platform's for f64 and computed in f32 arithmetic for f32.
 pub trait Real: RealField + Copy {
     /// (sin x, cos x). f32: Cody-Waite and Cephes for |x| <= 8192, within 2e-7 absolute. f64:
-    /// Cody-Waite and fdlibm's polynomials for |x| <= 1e6, within 2 ulp (2.2e-16 absolute).
+    /// Cody-Waite and fdlibm's polynomials for |x| <= 1e6, within 1 ulp of libm.
     /// Cost: about 40 flops.
     fn fast_sin_cos(self) -> (Self, Self);
     /// sin x alone: as `fast_sin_cos`.
