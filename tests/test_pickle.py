@@ -294,6 +294,7 @@ TAMPERED = [
     (LIMITED, (0, 0, 0), -4.0, "kp"),
     (LIMITED, (0, 1), 0.0, "terminal"),
     (LIMITED, (2, 0, 3), math.inf, "terminal function"),
+    (LIMITED, (2, 0, 3), 1e6, "terminal function coefficients"),  # finite, but not zero at T
     (LIMITED, (2, 1, 0), 2.0, "fit"),
     (LIMITED, (2, 1, 0), -0.1, "tau"),
     (LIMITED, (0, 3, 0), None, "fixed chi has no drift guard"),

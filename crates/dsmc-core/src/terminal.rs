@@ -71,16 +71,24 @@ impl<R: Real> TerminalFunction<R> {
     }
 
     /// The terminal function with coefficients `c` and terminal time `terminal_time` (a saved
-    /// one restored). Errors: a non-finite coefficient, or T outside the range of
-    /// [`crate::Config::validate`].
+    /// one restored). Errors: a non-finite coefficient, T outside the range of
+    /// [`crate::Config::validate`], or c3..c5 other than the fit of eq. (7) to c0, c1 and 2 c2 (a
+    /// quintic whose l, l', l'' are not zero at T would make them jump there): a restored function
+    /// is one [`TerminalFunction::new`] makes. Cost: that fit, about 20 flops.
     pub fn from_coefficients(c: [R; 6], terminal_time: R) -> Result<Self, crate::Error> {
-        let [c0, c1, c2, c3, c4, c5] = c;
-        let c = [c0, c1, c2 * lit(2.0), c3, c4, c5];
         if !crate::real::all_finite(c) {
             return Err(crate::Error::NonFinite("terminal function coefficients"));
         }
         crate::config::check_terminal_time(crate::real::to_f64(terminal_time))?;
-        Ok(Self { terminal_time, c })
+        let [c0, c1, c2, c3, c4, c5] = c;
+        let fitted = Self::new(c0, c1, c2 * lit(2.0), terminal_time);
+        if fitted.c[3..] != [c3, c4, c5] {
+            return Err(crate::Error::OutOfRange {
+                name: "terminal function coefficients",
+                range: "the fit of eq. (7) to their own l(0), l'(0), l''(0), which brings l, l', l'' to 0 at T",
+            });
+        }
+        Ok(fitted)
     }
 
     /// l, l', l'', l''' at `tau` (time since the fit); all zero for `tau >= T`.

@@ -89,3 +89,19 @@ fn the_fit_starts_exactly_at_the_errors_even_subnormal_ones() {
         assert_eq!(restored.unwrap(), TerminalFunction::new(e0, e1, 1.0, 1.0));
     }
 }
+
+#[test]
+fn restoring_coefficients_that_are_not_a_fit_is_an_error() {
+    let fit = TerminalFunction::new(0.3, -1.2, 4.0, 1.5);
+    assert_eq!(TerminalFunction::from_coefficients(fit.coefficients(), 1.5), Ok(fit));
+    for k in 3..6 {
+        let mut c = fit.coefficients();
+        c[k] *= 1.0 + 1e-12;
+        assert!(
+            matches!(TerminalFunction::from_coefficients(c, 1.5), Err(dsmc_core::Error::OutOfRange { .. })),
+            "a changed c{k} gives a quintic that does not vanish at T"
+        );
+    }
+    // The same coefficients with another T are not that T's fit either.
+    assert!(TerminalFunction::from_coefficients(fit.coefficients(), 2.0).is_err());
+}
