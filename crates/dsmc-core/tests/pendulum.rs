@@ -68,6 +68,7 @@ fn affine_acceleration_is_the_acceleration_bit_for_bit() {
     for &(t, x1, x2) in &[(0.0, 0.5, -1.0), (0.37, -1.3, 2.5), (7.9, 0.0, 0.0), (1e4, 3.0, -40.0)] {
         let affine = p.affine_acceleration(t, x1, x2).expect("the pendulum is affine in u");
         let (model, shared) = p.model_and_acceleration(t, x1, x2);
+        let model = model.expect("the pendulum gives its model with the acceleration");
         assert_eq!(model, p.model(t, x1, x2));
         assert_eq!(shared, Some(affine));
         for &u in &[0.0, -7.5, 1e3, 3.1e-9] {

@@ -56,11 +56,11 @@ impl Plant<f64> for Mismatched {
         t: f64,
         x1: f64,
         x2: f64,
-    ) -> (Model<f64>, Option<AffineAcceleration<f64>>) {
+    ) -> (Option<Model<f64>>, Option<AffineAcceleration<f64>>) {
         if self.model == self.actual {
             return self.actual.model_and_acceleration(t, x1, x2);
         }
-        (self.model.model(t, x1, x2), self.actual.affine_acceleration(t, x1, x2))
+        (None, self.actual.affine_acceleration(t, x1, x2))
     }
 }
 

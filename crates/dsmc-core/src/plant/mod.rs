@@ -90,12 +90,17 @@ pub trait Plant<R> {
         None
     }
 
-    /// `model` and `affine_acceleration` at one (x, t), for plants that share work between them
-    /// (the pendulum's one sin_cos of x1). The default calls both.
-    fn model_and_acceleration(&self, t: R, x1: R, x2: R) -> (Model<R>, Option<AffineAcceleration<R>>)
-    where
-        R: Copy,
-    {
-        (self.model(t, x1, x2), self.affine_acceleration(t, x1, x2))
+    /// The model at (x, t) if the plant computes it with the acceleration at no extra cost (the
+    /// pendulum's one sin_cos of x1), and `affine_acceleration` there: a simulator uses that model
+    /// when its controller sees the true state, and calls `model` at the seen state otherwise. The
+    /// default gives no model (a plant written in Python is then asked for its model only where
+    /// the controller looks).
+    fn model_and_acceleration(
+        &self,
+        t: R,
+        x1: R,
+        x2: R,
+    ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>) {
+        (None, self.affine_acceleration(t, x1, x2))
     }
 }

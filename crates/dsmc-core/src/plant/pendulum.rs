@@ -152,9 +152,14 @@ impl<R: Real> Plant<R> for InvertedPendulum<R> {
 
     /// Both from one sin_cos of x1. Cost: one sin_cos, two more transcendental calls, one division.
     #[inline]
-    fn model_and_acceleration(&self, t: R, x1: R, x2: R) -> (Model<R>, Option<AffineAcceleration<R>>) {
+    fn model_and_acceleration(
+        &self,
+        t: R,
+        x1: R,
+        x2: R,
+    ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>) {
         let (sin, cos) = x1.fast_sin_cos();
         let model = self.model_at(sin, cos, x2);
-        (model, Some(self.affine_at(t, &model, cos)))
+        (Some(model), Some(self.affine_at(t, &model, cos)))
     }
 }

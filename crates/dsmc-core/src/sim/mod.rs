@@ -147,8 +147,10 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 ///
 /// Cost per step: continuous, four law evaluations and eight model evaluations (the model and the
 /// true acceleration at each RK4 stage), and four more of each at the end T of the terminal
-/// function; sampled, one law, one or two model evaluations (two with the measured acceleration)
-/// and 4 `plant_substeps` true accelerations. No allocation.
+/// function; sampled, one law, one model evaluation (two where the plant gives its model with the
+/// acceleration but the sensors' reading is not the true state), one evaluation of the true
+/// acceleration shared by the measurement and RK4's first stage where the plant is affine in u
+/// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more. No allocation.
 pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     controller: &mut C,
     plant: &P,
@@ -242,8 +244,10 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         };
         // The controller sees its sensors' reading, and evaluates its model there.
         let seen = controller.sense(&measured);
-        let model =
-            if seen.x1 == x[0] && seen.x2 == x[1] { true_model } else { plant.model(t, seen.x1, seen.x2) };
+        let model = match true_model {
+            Some(model) if seen.x1 == x[0] && seen.x2 == x[1] => model,
+            _ => plant.model(t, seen.x1, seen.x2),
+        };
         let output = controller.step(&seen, &r, &model, config.dt).map_err(fail)?;
         if !record(&Sample { t, x1: x[0], x2: x[1], reference: r, output }) {
             return Err(fail(Error::Stopped));
