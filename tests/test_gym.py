@@ -87,10 +87,11 @@ def test_a_non_finite_action_raises_and_changes_nothing():
     env.reset(seed=0)
     env.step(np.array([0.25]))
     before = env.step(np.array([0.25]))
-    with pytest.raises(dsmc.DsmcError, match="u"):
-        env.step(np.array([np.nan]))
-    after = env._observe()
-    assert np.array_equal(after[0], before[0]) and after[1] == before[4]
+    for bad in (np.nan, np.inf, -np.inf):
+        with pytest.raises(dsmc.DsmcError, match="action"):
+            env.step(np.array([bad]))
+        after = env._observe()
+        assert np.array_equal(after[0], before[0]) and after[1] == before[4]
 
 
 def cartpole_episode(seed: int, policy: dsmc.gym.CartPolePolicy) -> tuple[int, float, float]:

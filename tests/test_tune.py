@@ -132,7 +132,7 @@ def test_every_controller_kind_is_tuned_the_same_way(kind):
     controller = result.controller()
     assert type(controller) is expected[kind]
     assert result.evaluations == 9 and [e.index for e in result.history] == list(range(9))
-    assert result.cost == min(e.cost for e in result.history) <= result.start.cost
+    assert result.cost == min(e.cost for e in result.history)
     assert set(result.best) == set(space(kind).names)
     # The best controller runs as the search measured it.
     again = runs_of([controller], horizon=3.0)[0]

@@ -93,9 +93,11 @@ class PendulumTrackingEnv(gymnasium.Env):
         return self._observe()
 
     def step(self, action):
-        a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
-        u = self.max_force * a
-        # A non-finite action raises DsmcError here, before anything changes.
+        raw = float(np.asarray(action, dtype=float).reshape(-1)[0])
+        if not math.isfinite(raw):
+            # Clipping would turn an infinite action into full force without a word.
+            raise DsmcError(f"action must be finite, not {raw}: the force u = max_force * action")
+        u = self.max_force * min(1.0, max(-1.0, raw))
         self._x, self._u = np.asarray(self.plant.step(self._x, u, self._t, self.dt)), u
         self._k += 1
         self._t = self._k * self.dt

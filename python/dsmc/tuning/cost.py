@@ -63,7 +63,10 @@ class RobustCost:
     over the runs, a stopped run counting as infinite; TV is the median total variation of u over
     the completed runs: the chattering. Both are divided by a scale, so that J has no units: by
     default those of the start of the search (its E and TV; the ``tolerance`` for E when > 0), so
-    J = 1 + chattering_weight at the start. A candidate that halves E by chattering pays
+    J = 1 + chattering_weight at the start when the tolerance is 0 (the bounds in the next
+    sentences are for that case; with a tolerance, the error's scale is the tolerance, the start's
+    J is E0 / tolerance + w with E0 = max(E, tolerance) at the start, and a candidate can beat it
+    only with less than (E0 / tolerance - 1 + w) / w times the start's TV). A candidate that halves E by chattering pays
     chattering_weight for every extra start's worth of TV: with the default weight 0.5, doubling
     TV must buy at least half of the start's error back, and no candidate with more than
     (1 + w) / w = 3 times the start's TV can beat the start, however small its error. With a ``tolerance`` > 0, errors below it earn nothing more, and the search spends
