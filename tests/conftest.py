@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 import dsmc
+
+# The property and fuzz tests draw the same examples on every run unless told otherwise, so that
+# a failure in CI is the code's, reproducible, and never the luck of the draw; a long run that
+# explores new examples: HYPOTHESIS_PROFILE=explore DSMC_FUZZ_EXAMPLES=... python -m pytest ...
+settings.register_profile("repeatable", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 #: The repository root (tests/..).
 REPO = Path(__file__).resolve().parent.parent

@@ -3,7 +3,7 @@ settings and gains, random measurements (NaN, inf, denormals, huge values), refe
 dt (0, negative, NaN). Every call either returns finite outputs or raises DsmcError, and a call that
 raises leaves the controller equal to a copy taken before it.
 
-Quick by default (a few seconds); a long run: DSMC_FUZZ_EXAMPLES=100000 python -m pytest
+Quick by default (a few seconds); a long run: HYPOTHESIS_PROFILE=explore DSMC_FUZZ_EXAMPLES=100000 python -m pytest
 tests/test_fuzz.py -s (the counts of calls that succeeded and failed are printed at the end)."""
 
 import collections

@@ -100,7 +100,9 @@ def test_step_agrees_with_the_independent_law(pair, x0, r0, m0, t1, x1, r1, m1, 
     Tolerance: the sums carry a rounding error below ~30 eps of the magnitude bound of each
     expression (Law.terms(bound=True)); the reference's quintic, solved by LU, adds ~1e3 eps
     relative for T in [0.5, 3]. So 1e-12 of the bound (about 4500 eps) covers both, and the
-    division by kd g2 b scales u' and its bound alike."""
+    division by kd g2 b scales u' and its bound alike. u' also carries sigma's error through the
+    reaching and switching terms (their slopes times sigma's tolerance); within twice that
+    tolerance of 0 the sign of sigma is not determined by the arithmetic, and u' is not compared."""
     controller, law = pair
     first = controller.step(0.0, x0, r0, m0, dt)
     terminal = ref.Terminal(first.e, first.e_dot, first.acceleration - r0[2], controller.terminal_time)
@@ -120,17 +122,25 @@ def test_step_agrees_with_the_independent_law(pair, x0, r0, m0, t1, x1, r1, m1, 
     l_scale_s = law.g1 * scale + law.g2 * scale / T
     l_scale_sigma = law.kp * l_scale_s + law.kd * (law.g1 * scale / T + law.g2 * scale / T**2)
     assert abs(out.s - s) <= 1e-12 * (bound_s + l_scale_s)
-    assert abs(out.sigma - sigma) <= 1e-12 * (bound_sigma + l_scale_sigma)
+    sigma_tolerance = 1e-12 * (bound_sigma + l_scale_sigma)
+    assert abs(out.sigma - sigma) <= sigma_tolerance
     u_dot = -sum(braces) / gain
     if out.saturated:
         assert out.u_dot == 0.0 and out.chi_hat_dot == 0.0
-    else:
+    elif abs(sigma) > 2 * sigma_tolerance:
         l_scale_braces = (
             law.kp * (law.g1 * scale / T + law.g2 * scale / T**2)
             + law.ki * l_scale_s
             + law.kd * (law.g1 * scale / T**2 + law.g2 * scale / T**3)
         )
-        assert abs(out.u_dot - u_dot) <= 1e-12 * (sum(bound_braces) + l_scale_braces) / abs(gain)
+        # sigma's own error reaches the braces through its three terms: kappa |sigma|^eta (slope
+        # kappa eta |sigma|^(eta - 1), steep for a small sigma and eta), gamma sigma, and chi^
+        # sat(sigma / phi) (slope chi^ / phi; sgn is flat away from 0).
+        slope = law.kappa * law.eta * (abs(sigma) - sigma_tolerance) ** (law.eta - 1.0) + law.gamma
+        if law.phi is not None:
+            slope += state.chi_hat / law.phi
+        tolerance = 1e-12 * (sum(bound_braces) + l_scale_braces) + slope * sigma_tolerance
+        assert abs(out.u_dot - u_dot) <= tolerance / abs(gain)
         assert out.chi_hat_dot == chi_hat_rate(controller, out.sigma, state.chi_hat)
 
 

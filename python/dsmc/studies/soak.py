@@ -106,7 +106,11 @@ def run(settings: SoakSettings) -> Soak:
     try:
         paper_run, diverged_at = _simulate(paper, settings, horizon), None
     except dsmc.DsmcError as error:
-        if not getattr(error, "diverged", False):
+        # The loop diverging ends the run at the state bound, or earlier where the pendulum falls
+        # to horizontal, where b = cos(x1) / ... is 0 and the law cannot divide by it: both are
+        # the paper's law failing on sensors the recommended controller runs on.
+        fell = str(getattr(error, "reason", "")).startswith("input gain b(x, t) is singular")
+        if not (getattr(error, "diverged", False) or fell):
             raise
         diverged_at = float(error.t)
         # Again up to a little before it diverged, for the figure of its chi^.
