@@ -55,8 +55,9 @@ fn sin_cos_is_within_one_ulp_of_libm_over_its_range() {
         "f64 sin_cos over {} points: max error {worst_sin:.3} ulp (sin), {worst_cos:.3} ulp (cos), {worst_abs:.2e} absolute; {above_one} points above 1 ulp",
         all.len()
     );
-    // fdlibm's kernels are within 1 ulp of the true value, libm within half an ulp of it: at most
-    // one ulp apart where both round the same way, which is what the points here show.
+    // fdlibm's kernels are within 1 ulp of the true value and libm within half an ulp of it, so
+    // the two are less than 1.5 ulp apart: as both are floats of one binade, at most 1 ulp; and 1
+    // ulp of a value below 1 in magnitude is at most 2^-53 (1.1e-16) absolute.
     assert!(worst_sin <= 1.0 && worst_cos <= 1.0, "sin {worst_sin} ulp, cos {worst_cos} ulp");
     assert!(worst_abs <= 1.2e-16, "{worst_abs}");
 }

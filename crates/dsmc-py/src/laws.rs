@@ -7,7 +7,8 @@ use dsmc_core::control_law::States;
 use dsmc_core::estimator::Estimated;
 use dsmc_core::noise::{NoiseLevels, Noisy};
 use dsmc_core::{
-    ControlLaw, Controller, Error, Estimator, Instant, Measurement, Model, Output, ReferenceValues,
+    ControlLaw, Controller, Error, Estimator, Instant, Measurement, Model, Output, Plant, Reference,
+    ReferenceValues, Sample, SimConfig, SimError,
 };
 use pyo3::prelude::*;
 
@@ -205,6 +206,22 @@ impl Loop {
             Self::Noisy(n) => *n.inner(),
             Self::Estimated(e) => *e.inner(),
             Self::NoisyEstimated(n) => *n.inner().inner(),
+        }
+    }
+    /// [`dsmc_core::simulate_while`] of this loop. The paper's controller on clean sensors, the
+    /// common case, runs as the core's own loop (its step inlined into it); any other law or
+    /// sensors through the enums' dispatch.
+    pub fn simulate_while<P: Plant<f64>, F: Reference<f64>>(
+        &mut self,
+        plant: &P,
+        reference: &F,
+        x0: [f64; 2],
+        config: &SimConfig<f64>,
+        record: impl FnMut(&Sample<f64>) -> bool,
+    ) -> Result<[f64; 2], SimError<f64>> {
+        match self {
+            Self::Clean(Law::Paper(c)) => dsmc_core::simulate_while(c, plant, reference, x0, config, record),
+            other => dsmc_core::simulate_while(other, plant, reference, x0, config, record),
         }
     }
 }

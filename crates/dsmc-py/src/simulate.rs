@@ -551,7 +551,7 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
     stop: impl Fn() -> bool,
 ) -> (Result<Law, SimError<f64>>, Recorder, Option<PyErr>) {
     let mut watch = Watch::signals().for_mode(config.mode);
-    let mut on_sample = |p: &Sample<f64>| {
+    let result = controller.simulate_while(plant, reference, x0, config, |p| {
         if recorder.count.is_multiple_of(recorder.every) {
             recorder.columns.push(p);
         }
@@ -560,15 +560,7 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
             w.push(p);
         }
         watch.go_on() && !stop()
-    };
-    // The paper's controller on clean sensors, the common case, runs as the core's own loop (its
-    // step inlined into the loop); any other law or sensors through the enums' dispatch.
-    let result = match &mut controller {
-        Loop::Clean(Law::Paper(c)) => {
-            dsmc_core::simulate_while(c, plant, reference, x0, config, &mut on_sample)
-        }
-        other => dsmc_core::simulate_while(other, plant, reference, x0, config, &mut on_sample),
-    };
+    });
     (result.map(|_| controller.law()), recorder, watch.error)
 }
 

@@ -30,16 +30,17 @@ const POLL: Duration = Duration::from_millis(50);
 const MAX_THREADS: u64 = 256;
 
 /// The true pendulum seen by the controller through another, nominal one: `actual`'s acceleration
-/// (its disturbance included) is integrated, `model`'s f, b and partials are what the law uses.
+/// (its disturbance included) is integrated, `model`'s f, b and partials are what the law uses
+/// (None: the pendulum is its own model, and gives model and acceleration from one evaluation).
 #[derive(Clone, Copy)]
 struct Mismatched {
-    model: InvertedPendulum<f64>,
+    model: Option<InvertedPendulum<f64>>,
     actual: InvertedPendulum<f64>,
 }
 
 impl Plant<f64> for Mismatched {
     fn model(&self, t: f64, x1: f64, x2: f64) -> Model<f64> {
-        self.model.model(t, x1, x2)
+        self.model.as_ref().unwrap_or(&self.actual).model(t, x1, x2)
     }
 
     fn acceleration(&self, t: f64, x1: f64, x2: f64, u: f64) -> f64 {
@@ -50,17 +51,16 @@ impl Plant<f64> for Mismatched {
         self.actual.affine_acceleration(t, x1, x2)
     }
 
-    /// From one sin_cos of x1 when the model is the plant itself (a sweep without `model=`).
     fn model_and_acceleration(
         &self,
         t: f64,
         x1: f64,
         x2: f64,
     ) -> (Option<Model<f64>>, Option<AffineAcceleration<f64>>) {
-        if self.model == self.actual {
-            return self.actual.model_and_acceleration(t, x1, x2);
+        match self.model {
+            None => self.actual.model_and_acceleration(t, x1, x2),
+            Some(_) => (None, self.actual.affine_acceleration(t, x1, x2)),
         }
-        (None, self.actual.affine_acceleration(t, x1, x2))
     }
 }
 
@@ -109,7 +109,7 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
         Err(e) => return failed(e.to_string()),
     };
     let (mut metric_error, mut final_chi_hat) = (None, f64::NAN);
-    let mut on_sample = |p: &dsmc_core::Sample<f64>| {
+    let result = controller.simulate_while(plant, reference, x0, config, |p| {
         final_chi_hat = p.output.chi_hat;
         if metric_error.is_none()
             && let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
@@ -117,14 +117,7 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
             metric_error = Some(e);
         }
         watch.go_on()
-    };
-    // As in simulate: the paper's controller on clean sensors runs as the core's own loop.
-    let result = match &mut controller {
-        Loop::Clean(Law::Paper(c)) => {
-            dsmc_core::simulate_while(c, plant, reference, x0, config, &mut on_sample)
-        }
-        other => dsmc_core::simulate_while(other, plant, reference, x0, config, &mut on_sample),
-    };
+    });
     match (result, metric_error) {
         (Err(e), _) if e.error == dsmc_core::Error::Stopped => failed("cancelled".to_owned()),
         (Err(e), _) => failed(crate::simulate::simulation_error(e, &law).to_string()),
@@ -227,10 +220,7 @@ pub fn sweep_local<'py>(
     };
     let plants = items(plants, "plants", |item, _| {
         Ok(match item.cast::<PyInvertedPendulum>() {
-            Ok(p) => SweepPlant::Pendulum(Mismatched {
-                model: model.unwrap_or(p.get().inner),
-                actual: p.get().inner,
-            }),
+            Ok(p) => SweepPlant::Pendulum(Mismatched { model, actual: p.get().inner }),
             Err(_) => {
                 PyPlant::new(item)?;
                 SweepPlant::Python(item.clone())
