@@ -61,6 +61,11 @@ def build_parser(prog: str = "dsmc") -> argparse.ArgumentParser:
         add_common_arguments(sub)
         study.add_arguments(sub)
         sub.set_defaults(study=study)
+    from dsmc import tuner  # a server, not a study: no --out, no figures
+
+    sub = commands.add_parser("tuner", help=tuner.HELP, description=tuner.DESCRIPTION, formatter_class=HelpFormatter)
+    tuner.add_arguments(sub)
+    sub.set_defaults(tool=tuner)
     return parser
 
 
@@ -70,6 +75,12 @@ def main(argv: Sequence[str] | None = None, *, prog: str = "dsmc") -> int:
     parser = build_parser(prog)
     args = parser.parse_args(argv)
     name = f"{prog} {args.command}"
+    if getattr(args, "tool", None) is not None:
+        try:
+            return int(args.tool.main(args))
+        except ValueError as error:  # DsmcError: a --plant that names no plant, a bad --port
+            print(f"{name}: {error}", file=sys.stderr)
+            return 1
     if importlib.util.find_spec("matplotlib") is None:  # before a long run, not after it
         print(f'{name}: matplotlib is needed for the figures: pip install "dsmc[plot]"', file=sys.stderr)
         return 1

@@ -100,6 +100,7 @@ def tune(
     executor: Executor | None = None,
     chunks: int | None = None,
     progress: bool | Callable[[int, int, float], object] | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> TuneResult:
     """Searches ``space`` (a ``dsmc.tuning.Space``, or a kind: "paper", "smc", "super_twisting",
     "pid" for its default box) for the configuration of lowest ``cost`` over every plant of
@@ -121,8 +122,11 @@ def tune(
     4 + 3 ln n). ``sigma0``: the initial step, as a fraction of the unit box. ``seed``: CMA-ES's
     draws; the same seed gives the same result. ``progress``: True for a bar on stderr (a line
     per tenth of the budget when stderr is not a terminal), or a callable progress(done, budget,
-    best_cost) called after each generation. Raises DsmcError naming a bad argument, ImportError
-    when ``cma`` is missing.
+    best_cost) called after each generation. ``stop``: a callable asked before each generation
+    after the first; when it returns True the search ends with what it has evaluated
+    (``TuneResult.stopped`` is "stopped by the caller"), e.g. ``threading.Event().is_set`` for a
+    search in a background thread. Raises DsmcError naming a bad argument, ImportError when
+    ``cma`` is missing.
     """
     if isinstance(space, str):
         space = default_space(space)
@@ -146,6 +150,8 @@ def tune(
     elif progress is not None and progress is not False and not callable(progress):
         raise DsmcTypeError(f"progress must be True, False, None or a callable, not {type(progress).__name__}")
     report = progress if callable(progress) else None
+    if stop is not None and not callable(stop):
+        raise DsmcTypeError(f"stop must be None or a callable, not {type(stop).__name__}")
     options = dict(
         horizon=horizon, dt=dt, model=model, mode=mode, acceleration=acceleration, plant_substeps=plant_substeps,
         noise=noise, estimator=estimator, warmup=warmup, after=after, band=band, cutoff_hz=cutoff_hz,
@@ -190,7 +196,11 @@ def tune(
         return costs
 
     generation = 0
+    stopped_by_caller = False
     while len(history) < budget and not (generation and es.stop()):
+        if generation and stop is not None and stop():
+            stopped_by_caller = True
+            break
         generation += 1
         points = es.ask()
         count = min(popsize, budget - len(history) - (1 if generation == 1 else 0))
@@ -206,7 +216,10 @@ def tune(
             costs = costs[1:]  # the start's is not CMA-ES's to rank
         if count == popsize:
             es.tell(points, costs)
-    stopped = "budget" if len(history) >= budget else "CMA-ES converged: " + ", ".join(sorted(es.stop()))
+    if stopped_by_caller:
+        stopped = "stopped by the caller"
+    else:
+        stopped = "budget" if len(history) >= budget else "CMA-ES converged: " + ", ".join(sorted(es.stop()))
     return TuneResult(
         space=space,
         stopped=stopped,

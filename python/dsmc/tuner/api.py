@@ -1,0 +1,104 @@
+"""What ``GET /api/run`` answers: one run of the tuner's settings, its signals and its metrics.
+
+The metrics come from the full run. The signals are the full run too unless ``points`` asks for
+fewer: then each signal is reduced to the minimum and the maximum of each of points / 2 equal
+spans of samples (so a chattering u keeps its envelope on the plot), at the span's first and middle
+time.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from dsmc._dsmc import metrics, simulate
+from dsmc.errors import DsmcError
+from dsmc.tuner.plants import Study
+from dsmc.tuner.settings import Run, SettingError, build, parse
+
+__all__ = ["SIGNALS", "metrics_of", "run", "run_query"]
+
+#: The signals of an answer besides t.
+SIGNALS = ("x1", "reference", "u", "e", "sigma", "chi_hat")
+
+_RECORD = ["t", "x", "u", "e", "sigma", "chi_hat", "saturated", "reference"]
+
+
+def metrics_of(t: np.ndarray, e: np.ndarray, u: np.ndarray, saturated: np.ndarray, after: float) -> dict[str, Any]:
+    """max |e| and RMS e after ``after`` (the terminal time), TV(u) after it, the share of samples
+    at the output limit, and the rest of ``dsmc.metrics``."""
+    m = metrics(t, e, u, after=after).as_dict()
+    m["share_at_limit"] = float(np.mean(saturated)) if len(saturated) else 0.0
+    m["after"] = after
+    return m
+
+
+def _reduced(t: np.ndarray, signals: dict[str, np.ndarray], points: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Each signal as the (min, max) of points // 2 equal spans, at each span's first and middle time."""
+    n = len(t)
+    spans = max(points // 2, 1)
+    if 2 * spans >= n:
+        return t, signals
+    edges = np.linspace(0, n, spans + 1).astype(np.int64)
+    starts = edges[:-1]
+    middles = (edges[:-1] + edges[1:] - 1) // 2
+    times = np.empty(2 * spans)
+    times[0::2], times[1::2] = t[starts], t[middles]
+    out = {}
+    for name, y in signals.items():
+        reduced = np.empty(2 * spans)
+        reduced[0::2] = np.minimum.reduceat(y, starts)
+        reduced[1::2] = np.maximum.reduceat(y, starts)
+        out[name] = reduced
+    return times, out
+
+
+def _json_list(y: np.ndarray) -> list[float | None]:
+    """``y`` as a list of floats, NaN and infinities as None (JSON has neither)."""
+    values = y.tolist()
+    if not np.isfinite(y).all():
+        values = [v if math.isfinite(v) else None for v in values]
+    return values
+
+
+def run(study: Study, spec: Run, points: int | None = None) -> dict[str, Any]:
+    """Simulates ``spec`` on ``study`` and returns the answer of /api/run: t, the signals, the
+    metrics, the effective settings. Raises DsmcError for a run the core refuses or that fails."""
+    sim = simulate(spec.controller, spec.plant, study.reference, list(study.x0), record=_RECORD, **spec.options)
+    signals = {
+        "x1": sim.x[:, 0], "reference": sim.reference[:, 0], "u": sim.u, "e": sim.e, "sigma": sim.sigma,
+        "chi_hat": sim.chi_hat,
+    }
+    try:
+        m = metrics_of(sim.t, sim.e, sim.u, sim.saturated, spec.controller.terminal_time)
+    except DsmcError as error:
+        raise SettingError("terminal_time", f"the metrics count from T: {error}") from error
+    t, plotted = (sim.t, signals) if points is None else _reduced(sim.t, signals, points)
+    return {
+        "t": _json_list(t),
+        **{name: _json_list(y) for name, y in plotted.items()},
+        "metrics": m,
+        "output_limit": spec.controller.output_limit,
+        "samples": len(sim.t),
+        "settings": spec.values,
+    }
+
+
+def run_query(study: Study, query: Mapping[str, str]) -> dict[str, Any]:
+    """/api/run's answer to ``query`` (name -> text): the settings, and ``points`` (an integer >=
+    100: reduce the signals to about that many points; default all). SettingError for a bad
+    value, DsmcError for a run that fails."""
+    query = dict(query)
+    points_text = query.pop("points", None)
+    points = None
+    if points_text is not None:
+        try:
+            points = int(points_text)
+        except ValueError:
+            raise SettingError("points", f"must be a whole number >= 100, not {points_text!r}") from None
+        if points < 100:
+            raise SettingError("points", f"must be a whole number >= 100, not {points}")
+    return run(study, build(study, parse(query)), points)

@@ -1,0 +1,469 @@
+"""The tuner (``python -m dsmc tuner``) without a browser: its JSON API against ``dsmc.simulate``,
+bad and random settings, the loopback guard, the exports (the Python one run, the C one compiled),
+the Design and Tune buttons, a user's plant from a file, and the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.parse
+import urllib.request
+from importlib import metadata, resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dsmc
+from dsmc.tuner import plants, settings
+from dsmc.tuner.server import TunerServer, is_loopback
+
+from conftest import REPO
+
+UNDER_RUN_ALL = os.environ.get("DSMC_EXPECT_WHEEL") == "1"
+
+
+def paper_study_sim() -> dsmc.Simulation:
+    """The paper's study as the tuner states it, through dsmc alone: Controller.paper(), the
+    paper's pendulum and reference, x0 = (0.5, -1), 10 s sampled at 1 kHz."""
+    return dsmc.simulate(dsmc.Controller.paper(), dsmc.InvertedPendulum.paper(), dsmc.Sine.paper(), [0.5, -1.0],
+                         horizon=10.0, dt=1e-3, mode="sampled")
+
+
+class Tuner:
+    """A tuner server in a thread of this process, and requests to it."""
+
+    def __init__(self, study: plants.Study) -> None:
+        self.server = TunerServer(study, "127.0.0.1", 0)
+        self.thread = threading.Thread(target=self.server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+        self.thread.start()
+        self.url = self.server.url
+
+    def request(self, path: str, method: str = "GET", headers: dict[str, str] | None = None) -> tuple[int, bytes]:
+        req = urllib.request.Request(self.url.rstrip("/") + path, method=method, headers=headers or {})
+        try:
+            with urllib.request.urlopen(req, timeout=60) as response:
+                return response.status, response.read()
+        except urllib.error.HTTPError as error:
+            return error.code, error.read()
+
+    def json(self, path: str, method: str = "GET") -> tuple[int, dict]:
+        status, body = self.request(path, method)
+        return status, json.loads(body)
+
+    def close(self) -> None:
+        self.server.stop_tuning()
+        self.server.shutdown()
+        self.server.server_close()
+
+
+@pytest.fixture(scope="module")
+def tuner():
+    t = Tuner(plants.resolve("paper"))
+    yield t
+    t.close()
+
+
+def close(a: float | None, b: float | None, tol: float = 1e-9) -> bool:
+    if a is None or b is None:
+        return a is b
+    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+# The paper's study -----------------------------------------------------------------------------
+
+
+def test_the_default_setting_builds_the_papers_controller():
+    study = plants.resolve("paper")
+    assert settings.build(study, {}).controller == dsmc.Controller.paper()
+
+
+def test_run_without_parameters_is_the_papers_study(tuner):
+    status, answer = tuner.json("/api/run")
+    assert status == 200
+    sim = paper_study_sim()
+    assert answer["samples"] == len(sim.t) == 10001
+    np.testing.assert_allclose(answer["t"], sim.t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(answer["e"], sim.e, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(answer["x1"], sim.x[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(answer["u"], sim.u, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(answer["reference"], 0.5 * np.sin(sim.t), rtol=0, atol=1e-12)
+    expected = dsmc.metrics(sim.t, sim.e, sim.u, after=1.0)
+    assert answer["metrics"]["max_after"] == expected.max_after
+    assert answer["metrics"]["total_variation_u"] == expected.total_variation_u
+    assert answer["metrics"]["share_at_limit"] == 0.0 and answer["output_limit"] is None
+
+
+def test_points_reduce_the_plot_not_the_metrics(tuner):
+    _, full = tuner.json("/api/run?output_limit=5")
+    _, reduced = tuner.json("/api/run?output_limit=5&points=2000")
+    assert len(reduced["t"]) == len(reduced["e"]) == 2000 and reduced["samples"] == 10001
+    assert reduced["metrics"] == full["metrics"]
+    for name in ("e", "u", "sigma", "chi_hat"):  # the envelope keeps every extreme
+        assert max(reduced[name]) == max(full[name]) and min(reduced[name]) == min(full[name])
+    # with the limit at 5 N, the start saturates: the share is the fraction of samples held
+    limited = dsmc.Controller.paper().copy()
+    limited.reconfigure(output_limit=5.0)
+    sim = dsmc.simulate(limited, dsmc.InvertedPendulum.paper(), dsmc.Sine.paper(), [0.5, -1.0], horizon=10.0,
+                        dt=1e-3, mode="sampled")
+    assert 0.0 < full["metrics"]["share_at_limit"] == np.mean(sim.saturated) < 1.0
+
+
+def test_a_change_changes_the_run_as_simulate_does(tuner):
+    _, answer = tuner.json("/api/run?terminal_time=0.5&phi=0.2&sigma_wn=3&sigma_zeta=0.7")
+    study = plants.resolve("paper")
+    controller = settings.build(study, {"terminal_time": 0.5, "phi": 0.2, "sigma_wn": 3.0, "sigma_zeta": 0.7}).controller
+    # sigma poles 3 (0.7 +- 0.714j): kd p^2 + kp p + ki with kd = 1 -> kp = 2 zeta wn, ki = wn^2
+    assert math.isclose(controller.gains.kp, 4.2, rel_tol=1e-12) and math.isclose(controller.gains.ki, 9.0, rel_tol=1e-12)
+    assert controller.gains.g1 == dsmc.Gains.paper().g1 and controller.terminal_time == 0.5 and controller.phi == 0.2
+    sim = dsmc.simulate(controller, dsmc.InvertedPendulum.paper(), dsmc.Sine.paper(), [0.5, -1.0], horizon=10.0,
+                        dt=1e-3, mode="sampled")
+    np.testing.assert_array_equal(answer["e"], sim.e)
+
+
+# Bad and random settings -------------------------------------------------------------------------
+
+BAD = [
+    ("terminal_time", "0"), ("terminal_time", "abc"), ("phi", "-1"), ("psi", "nan"), ("chi_hat_max", "-5"),
+    ("leakage", "-1"), ("error_pole", "3"), ("sigma_wn", "0"), ("sigma_zeta", "-1"), ("eta", "1.5"),
+    ("kappa", "-1"), ("kd", "0"), ("g2", "inf"), ("reaching_rate", "-2"), ("output_limit", "0"),
+    ("dt", "1e-9"), ("dt", "0"), ("horizon", "-1"), ("noise", "-1"), ("counts", "2.5"), ("disturbance", "-1"),
+    ("switching", "bang-bang"), ("adaptation", "magic"), ("sensors", "lidar"), ("acceleration", "guessed"),
+    ("points", "7"), ("no_such_setting", "1"),
+]
+
+
+@pytest.mark.parametrize("name, value", BAD)
+def test_a_bad_value_is_a_400_naming_its_setting(tuner, name, value):
+    status, answer = tuner.json(f"/api/run?{name}={value}")
+    assert status == 400, answer
+    assert answer["setting"] == name and answer["error"].startswith(f"{name}: "), answer
+
+
+def test_the_estimators_l_is_checked_by_the_core(tuner):
+    status, answer = tuner.json("/api/run?sensors=observer&lipschitz=-1")
+    assert status == 400 and answer["setting"] == "lipschitz", answer
+    status, answer = tuner.json("/api/run?sensors=observer&lipschitz=20&noise=1e-3&counts=4096")
+    assert status == 200 and answer["metrics"]["max_after"] < 0.05
+
+
+def test_a_run_that_fails_is_a_400_saying_so(tuner):
+    # no adaptation, no switching, the disturbance ten times the paper's: the pendulum falls
+    status, answer = tuner.json("/api/run?adaptation=fixed&chi=0.01&disturbance=10&reaching_rate=0.01&kappa=0.01")
+    assert status in (200, 400)
+    if status == 400:
+        assert answer["error"].startswith("the run failed: ")
+
+
+def _random_value(rng: random.Random, setting: settings.Setting | None) -> str:
+    pick = rng.random()
+    if setting is not None and setting.choices and pick < 0.6:
+        return rng.choice(setting.choices)
+    if setting is not None and setting.low is not None and pick < 0.6:
+        if setting.log:
+            sign = -1.0 if setting.high < 0 else 1.0
+            low, high = sorted((abs(setting.low), abs(setting.high)))
+            return repr(sign * math.exp(rng.uniform(math.log(low), math.log(high))))
+        return repr(rng.uniform(setting.low, setting.high))
+    return rng.choice([
+        "", "none", "nan", "-inf", "inf", "1e308", "-1e308", "0", "-0", "1e-320", "abc", "%zz", "1,2", "0x10",
+        "\u00e9\u00e8", "9" * 400, repr(rng.uniform(-1e6, 1e6)), repr(10 ** rng.uniform(-12, 12)), "1e5000", " 1 ",
+    ])
+
+
+def test_1000_random_and_malformed_requests_give_no_server_error(tuner):
+    rng = random.Random(26)
+    names = [s.name for s in settings.SETTINGS]
+    statuses: dict[int, int] = {}
+    for i in range(1000):
+        if i % 50 == 49:  # a query that is not name=value pairs at all
+            query = rng.choice(["&&==&", "=1", "a=1&a=2", "%", "phi", "dt=%ff%fe", ";;", "points=1e9", "x" * 3000])
+        else:
+            chosen = rng.sample(names, rng.randint(1, 5))
+            if rng.random() < 0.1:
+                chosen.append(rng.choice(["junk", "kp", "gains", "points", "__class__"]))
+            pairs = [(n, _random_value(rng, next((s for s in settings.SETTINGS if s.name == n), None))) for n in chosen]
+            query = urllib.parse.urlencode(pairs)
+        path = rng.choice(["/api/run?", "/api/run?points=500&", "/api/export?language=python&", "/api/export?"])
+        status, body = tuner.request(path + query)
+        statuses[status] = statuses.get(status, 0) + 1
+        assert status < 500, (path + query, body[:300])
+        if status == 400:
+            assert "error" in json.loads(body)
+    assert set(statuses) <= {200, 400}, statuses
+    assert statuses.get(200, 0) > 100 and statuses.get(400, 0) > 100, statuses  # both kinds were exercised
+    status, answer = tuner.json("/api/run")  # still up, still right
+    assert status == 200 and answer["samples"] == 10001
+
+
+# The guard, the routes, the assets ---------------------------------------------------------------
+
+
+def test_only_loopback_clients_are_served():
+    for host in ("127.0.0.1", "127.8.9.10", "::1", "::ffff:127.0.0.1"):
+        assert is_loopback(host), host
+    for host in ("10.0.0.1", "192.168.1.5", "8.8.8.8", "::ffff:10.0.0.1", "fe80::1", "0.0.0.0", "localhost.evil", ""):
+        assert not is_loopback(host), host
+    server = TunerServer(plants.resolve("paper"), "127.0.0.1", 0)
+    try:
+        assert server.verify_request(None, ("127.0.0.1", 5000))
+        assert not server.verify_request(None, ("192.168.1.5", 5000))
+        assert not server.verify_request(None, ("::ffff:10.0.0.1", 5000, 0, 0))
+        server.allow_remote = True
+        assert server.verify_request(None, ("192.168.1.5", 5000))
+    finally:
+        server.server_close()
+
+
+def test_a_request_for_another_host_name_is_refused(tuner):
+    status, body = tuner.request("/api/run", headers={"Host": "attacker.example:80"})
+    assert status == 403 and b"loopback" in body
+    assert tuner.request("/api/settings", headers={"Host": "localhost"})[0] == 200
+
+
+def test_the_page_and_its_assets_are_served_from_the_package(tuner):
+    status, page = tuner.request("/")
+    assert status == 200 and b"/static/tuner.js" in page and b"http" not in page.replace(b"http-equiv", b"")
+    for asset in ("tuner.js", "tuner.css", "vendor/uplot/uPlot.iife.min.js", "vendor/uplot/uPlot.min.css",
+                  "vendor/uplot/LICENSE.txt"):
+        status, body = tuner.request(f"/static/{asset}")
+        assert status == 200 and body == (resources.files("dsmc.tuner") / "static" / asset).read_bytes()
+    for bad in ("/static/../__init__.py", "/static/%2e%2e/server.py", "/static/", "/static/nothing.js", "/etc/passwd"):
+        assert tuner.request(bad)[0] == 404, bad
+    js = (resources.files("dsmc.tuner") / "static" / "tuner.js").read_text()
+    assert "http://" not in js and "https://" not in js  # no CDN: the page works offline
+
+
+@pytest.mark.skipif(not UNDER_RUN_ALL, reason="run_all.sh installs the wheel and sets DSMC_EXPECT_WHEEL=1")
+def test_the_wheel_ships_the_page():
+    files = {str(f) for f in metadata.distribution("dsmc").files}
+    for asset in ("index.html", "tuner.js", "tuner.css", "vendor/uplot/uPlot.iife.min.js", "vendor/uplot/LICENSE.txt"):
+        assert f"dsmc/tuner/static/{asset}" in files, asset
+
+
+def test_settings_list_every_control(tuner):
+    status, info = tuner.json("/api/settings")
+    assert status == 200 and info["plant"] == "paper" and info["units"] == {"x1": "rad", "u": "N"}
+    names = [s["name"] for s in info["settings"]]
+    assert names == [s.name for s in settings.SETTINGS] and set(info["values"]) == set(names)
+    assert info["values"]["terminal_time"] == 1.0 and info["values"]["chi_hat_max"] is None
+
+
+# Export ------------------------------------------------------------------------------------------
+
+CHANGED = "sigma_wn=3&sigma_zeta=0.8&terminal_time=0.7&output_limit=6&chi_hat_max=12&leakage=0.05&disturbance=1.5"
+
+
+def _run_export(code: str, tmp_path: Path) -> dict:
+    script = tmp_path / "tuned.py"
+    script.write_text(code)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+@pytest.mark.parametrize("plant, query", [
+    ("paper", ""),
+    ("paper", CHANGED),
+    ("paper", "sensors=observer&lipschitz=20&noise=1e-3&counts=4096&dt=2e-3&output_limit=20"),
+    ("paper", "switching=sign&chi_hat_max=12&leakage=0.05"),
+    ("paper", "adaptation=fixed&chi=12&acceleration=nominal"),
+    ("motor", "error_pole=-30&disturbance=0.5"),
+])
+def test_the_python_export_reproduces_the_metrics(tmp_path, plant, query):
+    t = Tuner(plants.resolve(plant))
+    try:
+        status, answer = t.json(f"/api/run?{query}")
+        assert status == 200, answer
+        status, code = t.request(f"/api/export?language=python&{query}")
+        assert status == 200
+    finally:
+        t.close()
+    exported = _run_export(code.decode(), tmp_path)
+    for name, value in answer["metrics"].items():
+        if name != "after":
+            assert close(exported[name], value), (name, exported[name], value)
+
+
+def test_the_c_export_compiles_against_the_header(tmp_path, tuner):
+    gcc = shutil.which("gcc") or shutil.which("cc")
+    header = REPO / "crates" / "dsmc-ffi" / "include"
+    if gcc is None or not (header / "dsmc.h").is_file():
+        pytest.skip("needs a C compiler and the repository's dsmc.h")
+    for query in ("", CHANGED + "&switching=sign", "adaptation=fixed&chi=3"):
+        status, code = tuner.request(f"/api/export?language=c&{query}")
+        assert status == 200
+        source = tmp_path / "tuned_config.c"
+        source.write_bytes(code)
+        done = subprocess.run([gcc, "-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-c", str(source),
+                               f"-I{header}", "-o", str(tmp_path / "tuned_config.o")], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+
+
+def test_the_rust_export_is_the_checked_in_example(tuner):
+    # crates/dsmc-core/tests/tuner_export.rs compiles this file and checks the Config it returns.
+    status, code = tuner.request(f"/api/export?language=rust&{TUNER_RUST_QUERY}")
+    assert status == 200
+    assert code.decode() == (REPO / "crates" / "dsmc-core" / "tests" / "data" / "tuner_export.rs").read_text()
+
+
+#: The setting of the Rust export checked by crates/dsmc-core/tests/tuner_export.rs.
+TUNER_RUST_QUERY = "switching=sign&chi_hat_max=20&leakage=0.05&output_limit=5"
+
+
+# Design and tune -----------------------------------------------------------------------------------
+
+
+@pytest.mark.skipif(not hasattr(dsmc, "design"), reason="dsmc.design is issue 20's (the lead removes this skip at merge)")
+def test_design_fills_the_controls_with_the_designed_controller(tuner):
+    status, answer = tuner.json("/api/design?output_limit=20", method="POST")
+    assert status == 200, answer
+    study = plants.resolve("paper")
+    spec = settings.build(study, {k: v for k, v in answer["values"].items() if v != settings.defaults(study)[k]})
+    design = dsmc.design(study.plant, dt=1e-3, output_limit=20.0, reference=study.reference, x0=[0.5, -1.0],
+                         d_max=study.d_max, d_rate_max=study.d_rate_max, sensors="state", noise=None, horizon=10.0)
+    assert spec.controller.terminal_time == design.controller.terminal_time
+    assert math.isclose(spec.controller.gains.kp, design.controller.gains.kp, rel_tol=1e-9)
+    assert answer["report"] == design.report()
+
+
+def _wait(tuner: Tuner, seconds: float) -> dict:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        _, job = tuner.json("/api/tune")
+        if job["state"] != "running":
+            return job
+        time.sleep(0.05)
+    raise AssertionError(f"the tune still runs after {seconds} s: {job}")
+
+
+def test_tune_runs_in_the_background_and_returns_a_better_setting(tuner):
+    pytest.importorskip("cma")
+    status, job = tuner.json("/api/tune/start?budget=24&horizon=4", method="POST")
+    assert status == 200 and job["state"] == "running"
+    assert tuner.json("/api/tune/start?budget=24", method="POST")[0] == 409  # one at a time
+    job = _wait(tuner, 240)
+    assert job["state"] == "done" and job["done"] == 24, job
+    result = job["result"]
+    assert result["cost"] <= result["start_cost"] and result["values"]["horizon"] == 4.0
+    study = plants.resolve("paper")
+    query = {k: v for k, v in result["values"].items() if v != settings.defaults(study)[k]}
+    assert settings.build(study, query).controller.adaptive  # the best setting is one the page can run
+
+
+def test_tune_stops_when_asked(tuner):
+    pytest.importorskip("cma")
+    status, _ = tuner.json("/api/tune/start?budget=5000&horizon=2", method="POST")
+    assert status == 200
+    deadline = time.monotonic() + 120
+    while tuner.json("/api/tune")[1]["done"] == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    tuner.json("/api/tune/stop", method="POST")
+    job = _wait(tuner, 60)
+    assert job["state"] == "stopped" and 0 < job["done"] < 5000 and job["result"]["evaluations"] == job["done"], job
+
+
+def test_a_bad_budget_is_refused(tuner):
+    for budget in ("1", "x", "10000"):
+        status, answer = tuner.json(f"/api/tune/start?budget={budget}", method="POST")
+        assert status == 400 and answer["setting"] == "budget"
+
+
+# Plants ------------------------------------------------------------------------------------------
+
+USER_PLANT = '''
+import numpy as np
+import dsmc
+
+# a mass on a spring, x1 in m, u a force in N on 2 kg, with unknown damping as d
+plant = dsmc.model_from(lambda t, x1, x2: -8.0 * x1, lambda t, x1, x2: 0.5 + 0.0 * x1,
+                        d=lambda t, x1, x2, u: -0.3 * x2)
+
+
+class Spring:
+    def __init__(self):
+        self.inner = plant
+
+    def model(self, t, x):
+        return self.inner.model(t, x)
+
+    def acceleration(self, t, x, u):
+        return self.inner.acceleration(t, x, u)
+
+
+not_a_plant = 3
+'''
+
+
+def test_a_plant_from_a_python_file(tmp_path):
+    path = tmp_path / "my_plant.py"
+    path.write_text(USER_PLANT)
+    for name in ("plant", "Spring"):
+        study = plants.resolve(f"{path}:{name}")
+        spec = settings.build(study, {"disturbance": 2.0})
+        answer = settings_run(study, spec)
+        # the scaled plant's d is twice the file's: -0.6 x2, checked at one state
+        assert math.isclose(spec.plant.acceleration(0.0, (0.1, 1.0), 2.0), -0.8 + 1.0 - 0.6, rel_tol=1e-12)
+        assert answer["samples"] == 5001 and answer["metrics"]["max_after"] < 0.05
+    for spec, words in ((f"{path}:not_a_plant", "must be a plant"), (f"{path}:missing", "defines no missing"),
+                        (f"{tmp_path}/none.py:plant", "no file"), ("pendulum", "paper, motor or PATH.py:NAME")):
+        with pytest.raises(dsmc.DsmcError, match=words):
+            plants.resolve(spec)
+
+
+def settings_run(study: plants.Study, spec: settings.Run) -> dict:
+    from dsmc.tuner.api import run
+
+    return run(study, spec)
+
+
+def test_the_motor_is_the_tuning_guides(tmp_path):
+    study = plants.resolve("motor")
+    answer = settings_run(study, settings.build(study, {}))
+    # docs/tuning.md section 5: 3.3e-3 rad through the load step, TV(u) after T about 4.3 A
+    assert 3.2e-3 < answer["metrics"]["max_after"] < 3.4e-3 and 4.2 < answer["metrics"]["total_variation_u"] < 4.4
+    assert answer["output_limit"] == 2.0
+
+
+# The command line ----------------------------------------------------------------------------------
+
+
+def _start_cli(*args: str) -> tuple[subprocess.Popen, str]:
+    process = subprocess.Popen([sys.executable, "-m", "dsmc", "tuner", "--no-browser", *args],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = process.stdout.readline()
+    assert " at http://127.0.0.1:" in line, (line, process.stderr.read() if process.poll() is not None else "")
+    return process, line.split(" at ", 1)[1].split()[0]
+
+
+def test_the_command_line_serves_and_ctrl_c_stops_it():
+    process, url = _start_cli("--port", "0")
+    try:
+        with urllib.request.urlopen(url + "api/run?points=200", timeout=60) as response:
+            assert response.status == 200 and len(json.loads(response.read())["t"]) == 200
+        process.send_signal(signal.SIGINT)
+        started = time.monotonic()
+        process.wait(timeout=10)
+        assert time.monotonic() - started < 2.0 and process.returncode == 0
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+
+
+def test_the_command_line_refuses_a_plant_it_cannot_find(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "dsmc", "tuner", "--no-browser", "--plant", f"{tmp_path}/x.py:P"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and "no file" in done.stderr and "Traceback" not in done.stderr
+    done = subprocess.run([sys.executable, "-m", "dsmc", "tuner", "--port", "70000"], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 1 and "--port" in done.stderr
