@@ -13,6 +13,12 @@ if ! command -v qemu-system-arm >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm >/dev/null
 fi
 
+step "the tuner's browser test: Debian's chromium (Playwright, from PyPI, drives it; no browser download)"
+if ! command -v chromium >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+fi
+
 step "Rust: format, lints, tests"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
@@ -49,4 +55,4 @@ env PATH="$no_cargo_path" MATURIN_NO_INSTALL_RUST=1 sh -c '
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --only-binary dsmc "$1[test,plot]"
   printf "wheel=%s\ncargo=none\n" "$(basename "$1")" > .venv/dsmc-installed-without-cargo
 ' sh "$wheel"
-DSMC_EXPECT_WHEEL=1 .venv/bin/python -m pytest tests/
+DSMC_EXPECT_WHEEL=1 DSMC_REQUIRE_BROWSER=1 .venv/bin/python -m pytest tests/

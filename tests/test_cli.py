@@ -180,7 +180,7 @@ def test_every_option_named_in_a_help_text_exists():
 def test_every_study_has_the_common_options():
     all_parsers, _ = parsers()
     for name, parser in all_parsers.items():
-        if not name:
+        if not name or name == "tuner":  # the tuner is a server, not a study: it writes no files
             continue
         by_option = {o: a for a in parser._actions for o in a.option_strings}
         assert by_option["--out"].required and by_option["--format"].choices == ("png", "pdf", "svg")

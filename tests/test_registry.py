@@ -35,7 +35,7 @@ def test_a_study_not_written_yet_is_skipped(monkeypatch):
     monkeypatch.setattr(studies, "NAMES", ("paper", "not_written_yet"))
     assert studies.load("not_written_yet") is None
     assert [m.NAME for m in studies.available()] == ["paper"]
-    assert list(cli_commands()) == ["paper"]
+    assert list(cli_commands()) == ["paper", "tuner"]  # the tuner, a server, follows the studies
 
 
 def test_a_study_that_fails_to_import_is_reported_not_skipped(monkeypatch, tmp_path):

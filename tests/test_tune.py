@@ -62,6 +62,22 @@ def test_a_search_that_converges_stops_before_its_budget_and_says_why():
     assert small_tune(budget=8).stopped == "budget"
 
 
+def test_stop_ends_the_search_at_a_generation_with_what_it_evaluated():
+    calls = []
+
+    def stop():
+        calls.append(len(calls))
+        return len(calls) >= 2  # asked before generations 2 and 3: stop before the third
+
+    result = small_tune(budget=200, popsize=6, stop=stop)
+    assert result.stopped == "stopped by the caller" and calls == [0, 1]
+    assert result.evaluations == 1 + 6 + 6 and [e.generation for e in result.history][-1] == 2
+    same = small_tune(budget=13, popsize=6)  # stopping changes nothing of what was evaluated
+    assert [e.cost for e in same.history] == [e.cost for e in result.history] and same.stopped == "budget"
+    with pytest.raises(dsmc.DsmcTypeError, match="stop must be None or a callable"):
+        small_tune(stop=True)
+
+
 def test_an_executor_gives_the_same_result_as_the_local_run():
     with ThreadPoolExecutor(2) as pool:
         distributed = small_tune(seed=1, budget=8, executor=pool, chunks=2)

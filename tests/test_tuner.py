@@ -121,9 +121,11 @@ def test_points_reduce_the_plot_not_the_metrics(tuner):
 def test_a_change_changes_the_run_as_simulate_does(tuner):
     _, answer = tuner.json("/api/run?terminal_time=0.5&phi=0.2&sigma_wn=3&sigma_zeta=0.7")
     study = plants.resolve("paper")
-    controller = settings.build(study, {"terminal_time": 0.5, "phi": 0.2, "sigma_wn": 3.0, "sigma_zeta": 0.7}).controller
+    values = {"terminal_time": 0.5, "phi": 0.2, "sigma_wn": 3.0, "sigma_zeta": 0.7}
+    controller = settings.build(study, values).controller
     # sigma poles 3 (0.7 +- 0.714j): kd p^2 + kp p + ki with kd = 1 -> kp = 2 zeta wn, ki = wn^2
-    assert math.isclose(controller.gains.kp, 4.2, rel_tol=1e-12) and math.isclose(controller.gains.ki, 9.0, rel_tol=1e-12)
+    assert math.isclose(controller.gains.kp, 4.2, rel_tol=1e-12)
+    assert math.isclose(controller.gains.ki, 9.0, rel_tol=1e-12)
     assert controller.gains.g1 == dsmc.Gains.paper().g1 and controller.terminal_time == 0.5 and controller.phi == 0.2
     sim = dsmc.simulate(controller, dsmc.InvertedPendulum.paper(), dsmc.Sine.paper(), [0.5, -1.0], horizon=10.0,
                         dt=1e-3, mode="sampled")
@@ -323,7 +325,7 @@ TUNER_RUST_QUERY = "switching=sign&chi_hat_max=20&leakage=0.05&output_limit=5"
 # Design and tune -----------------------------------------------------------------------------------
 
 
-@pytest.mark.skipif(not hasattr(dsmc, "design"), reason="dsmc.design is issue 20's (the lead removes this skip at merge)")
+@pytest.mark.skipif(not hasattr(dsmc, "design"), reason="dsmc.design is issue 20's (the lead removes this skip)")
 def test_design_fills_the_controls_with_the_designed_controller(tuner):
     status, answer = tuner.json("/api/design?output_limit=20", method="POST")
     assert status == 200, answer

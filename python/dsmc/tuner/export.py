@@ -61,7 +61,8 @@ def _python(study: Study, spec: Run) -> str:
         make = "Observer" if v["sensors"] == "observer" else "Differentiator"
         lipschitz = "" if v["lipschitz"] is None else f"lipschitz={v['lipschitz']!r}"
         options.append(f"estimator=dsmc.{make}({lipschitz})")
-    imports = "import dsmc\n" + ("" if study.plant_code.startswith("dsmc.InvertedPendulum") else "import dsmc.tuner.plants\n")
+    in_python = not study.plant_code.startswith("dsmc.InvertedPendulum")
+    imports = "import dsmc\n" + ("import dsmc.tuner.plants\n" if in_python else "")
     return f'''"""The run dsmc's tuner plotted ({_run_comment(study, spec)}): prints its metrics as JSON."""
 import json
 

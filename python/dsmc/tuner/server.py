@@ -228,7 +228,7 @@ class Handler(BaseHTTPRequestHandler):
         if not 2 <= budget <= 5000:
             raise SettingError("budget", f"must lie in [2, 5000], not {budget}")
         if not TuneJob.available():
-            self._error(HTTPStatus.NOT_IMPLEMENTED, "dsmc.tune needs the optional package cma: pip install 'dsmc[tune]'")
+            self._error(HTTPStatus.NOT_IMPLEMENTED, "dsmc.tune needs the package cma: pip install 'dsmc[tune]'")
             return
         study = self.server.study
         spec = build(study, parse(query))

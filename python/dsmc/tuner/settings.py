@@ -185,7 +185,8 @@ def _number(setting: Setting, text: str) -> float | None:
     try:
         return float(text)
     except ValueError:
-        raise SettingError(setting.name, f"must be a number{' or none' if setting.optional else ''}, not {text!r}")
+        words = "a number or none" if setting.optional else "a number"
+        raise SettingError(setting.name, f"must be {words}, not {text!r}") from None
 
 
 def parse(query: Mapping[str, str]) -> dict[str, Any]:
