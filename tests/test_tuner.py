@@ -338,6 +338,41 @@ def test_design_fills_the_controls_with_the_designed_controller(tuner):
     assert answer["report"] == design.report()
 
 
+def test_the_design_button_passes_the_setting_and_shows_what_comes_back(tuner, monkeypatch):
+    """The button's wiring against dsmc.design's interface (issue 20), with a stand-in design."""
+    calls = []
+
+    class Design:
+        controller = dsmc.Controller(dsmc.Gains.design(error_pole=-12.0, sigma_poles=(-3.0, -4.0),
+                                                       reaching_rate=5.0), terminal_time=0.8, output_limit=20.0)
+        estimator = dsmc.Observer(lipschitz=15.0)
+        warmup = 0.05
+
+        def report(self):
+            return "a stand-in design"
+
+    def design(model, **keywords):
+        calls.append((model, keywords))
+        return Design()
+
+    monkeypatch.setattr(dsmc, "design", design, raising=False)
+    status, answer = tuner.json("/api/design?output_limit=20&dt=2e-3&sensors=observer&noise=1e-3", method="POST")
+    assert status == 200, answer
+    (model, keywords), = calls
+    assert isinstance(model, dsmc.InvertedPendulum) and keywords["dt"] == 2e-3 and keywords["output_limit"] == 20.0
+    assert keywords["sensors"] == "position" and keywords["noise"].x1 == 1e-3 and keywords["x0"] == [0.5, -1.0]
+    assert keywords["d_max"] == 1.2 and keywords["d_rate_max"] == 1.6 and keywords["horizon"] == 10.0
+    values = answer["values"]
+    assert math.isclose(values["error_pole"], -12.0) and math.isclose(values["reaching_rate"], 5.0)
+    assert math.isclose(values["sigma_wn"], math.sqrt(12.0)) and values["terminal_time"] == 0.8
+    assert values["sensors"] == "observer" and values["dt"] == 2e-3 and answer["report"] == "a stand-in design"
+    study = plants.resolve("paper")
+    rebuilt = settings.build(study, {k: v for k, v in values.items() if v != settings.defaults(study)[k]})
+    for name in ("kp", "ki", "g1", "gamma"):
+        assert math.isclose(getattr(rebuilt.controller.gains, name), getattr(Design.controller.gains, name),
+                            rel_tol=1e-12), name
+
+
 def _wait(tuner: Tuner, seconds: float) -> dict:
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
@@ -469,3 +504,10 @@ def test_the_command_line_refuses_a_plant_it_cannot_find(tmp_path):
     done = subprocess.run([sys.executable, "-m", "dsmc", "tuner", "--port", "70000"], capture_output=True, text=True,
                           timeout=60)
     assert done.returncode == 1 and "--port" in done.stderr
+
+
+def test_the_guide_describes_every_setting():
+    guide = (REPO / "docs" / "tuner.md").read_text()
+    missing = [s.name for s in settings.SETTINGS if f"`{s.name}`" not in guide]
+    assert not missing, f"docs/tuner.md does not describe {missing}"
+    assert "(figures/tuner.png)" in guide and (REPO / "docs" / "figures" / "tuner.png").is_file()
