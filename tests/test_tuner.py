@@ -452,7 +452,8 @@ def test_a_plant_from_a_python_file(tmp_path):
         assert math.isclose(spec.plant.acceleration(0.0, (0.1, 1.0), 2.0), -0.8 + 1.0 - 0.6, rel_tol=1e-12)
         assert answer["samples"] == 5001 and answer["metrics"]["max_after"] < 0.05
     for spec, words in ((f"{path}:not_a_plant", "must be a plant"), (f"{path}:missing", "defines no missing"),
-                        (f"{tmp_path}/none.py:plant", "no file"), ("pendulum", "paper, motor or PATH.py:NAME")):
+                        (f"{tmp_path}/none.py:plant", "no file"), ("pendulum", "paper, motor or PATH.py:NAME"),
+                        ("arm", "two channels")):
         with pytest.raises(dsmc.DsmcError, match=words):
             plants.resolve(spec)
 

@@ -80,10 +80,10 @@ def run(study: Study, spec: Run, points: int | None = None) -> dict[str, Any]:
     return {
         "t": _json_list(t),
         **{name: _json_list(y) for name, y in plotted.items()},
-        "metrics": m,
+        "metrics": {k: v if v is None or math.isfinite(v) else None for k, v in m.items()},
         "output_limit": spec.controller.output_limit,
         "samples": len(sim.t),
-        "settings": spec.values,
+        "settings": {k: v if not isinstance(v, float) or math.isfinite(v) else None for k, v in spec.values.items()},
     }
 
 

@@ -198,4 +198,9 @@ def resolve(spec: str) -> Study:
         return _paper()
     if spec == "motor":
         return _motor()
+    if spec == "arm":
+        raise DsmcError(
+            "--plant arm: the two-link arm has two channels, and the tuner runs plants of one channel "
+            "(x1, x2 and u scalars); a channel of the arm alone is a plant of PATH.py:NAME"
+        )
     return _user(spec)

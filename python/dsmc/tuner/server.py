@@ -127,7 +127,9 @@ class Handler(BaseHTTPRequestHandler):
             self.wfile.write(body)
 
     def _json(self, data: Any, status: int = 200) -> None:
-        body = json.dumps(_json_ready(data), allow_nan=False, separators=(",", ":")).encode()
+        """``data`` as JSON: NaN and infinities must already be None (``_json_ready``; a run's
+        signals are made so by ``dsmc.tuner.api``, whose long lists this does not walk again)."""
+        body = json.dumps(data, allow_nan=False, separators=(",", ":")).encode()
         self._send(status, body, "application/json")
 
     def _error(self, status: int, message: str, setting: str | None = None) -> None:
@@ -197,10 +199,10 @@ class Handler(BaseHTTPRequestHandler):
 
     def _settings(self) -> None:
         study = self.server.study
-        self._json({
+        self._json(_json_ready({
             "plant": study.spec, "units": study.units, "settings": [s.as_dict() for s in SETTINGS],
             "values": defaults(study), "design": hasattr(dsmc, "design"), "tune": TuneJob.available(),
-        })
+        }))
 
     def _export(self, query: dict[str, str]) -> None:
         language = query.pop("language", "python")
@@ -217,7 +219,7 @@ class Handler(BaseHTTPRequestHandler):
             return
         study = self.server.study
         spec = build(study, parse(query))
-        self._json(designed_settings(study, spec))
+        self._json(_json_ready(designed_settings(study, spec)))
 
     def _tune_start(self, query: dict[str, str]) -> None:
         budget_text = query.pop("budget", "60")
@@ -237,11 +239,11 @@ class Handler(BaseHTTPRequestHandler):
                 self._error(HTTPStatus.CONFLICT, "a tune is running: stop it first")
                 return
             self.server.tune_job = TuneJob.start(study, spec, budget)
-        self._json(self.server.tune_job.status())
+        self._json(_json_ready(self.server.tune_job.status()))
 
     def _tune_status(self) -> None:
         job = self.server.tune_job
-        self._json({"state": "idle"} if job is None else job.status())
+        self._json({"state": "idle"} if job is None else _json_ready(job.status()))
 
     def _tune_stop(self) -> None:
         self.server.stop_tuning()
