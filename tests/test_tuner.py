@@ -10,6 +10,7 @@ import os
 import random
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -241,6 +242,9 @@ def test_the_page_and_its_assets_are_served_from_the_package(tuner):
         assert status == 200 and body == (resources.files("dsmc.tuner") / "static" / asset).read_bytes()
     for bad in ("/static/../__init__.py", "/static/%2e%2e/server.py", "/static/", "/static/nothing.js", "/etc/passwd"):
         assert tuner.request(bad)[0] == 404, bad
+    assert tuner.request("/", method="HEAD") == (200, b"")
+    for method in ("PUT", "DELETE", "OPTIONS", "PATCH"):
+        assert tuner.request("/api/run", method=method)[0] == 405, method
     js = (resources.files("dsmc.tuner") / "static" / "tuner.js").read_text()
     assert "http://" not in js and "https://" not in js  # no CDN: the page works offline
 
@@ -505,6 +509,13 @@ def test_the_command_line_refuses_a_plant_it_cannot_find(tmp_path):
     done = subprocess.run([sys.executable, "-m", "dsmc", "tuner", "--port", "70000"], capture_output=True, text=True,
                           timeout=60)
     assert done.returncode == 1 and "--port" in done.stderr
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        done = subprocess.run([sys.executable, "-m", "dsmc", "tuner", "--no-browser", "--port", str(port)],
+                              capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and f"cannot listen on 127.0.0.1 port {port}" in done.stderr, done.stderr
 
 
 def test_the_guide_describes_every_setting():

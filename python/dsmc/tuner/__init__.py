@@ -22,6 +22,7 @@ import sys
 import threading
 import webbrowser
 
+from dsmc.errors import DsmcError
 from dsmc.tuner.plants import resolve
 from dsmc.tuner.server import TunerServer, is_loopback
 
@@ -29,12 +30,12 @@ __all__ = ["HELP", "DESCRIPTION", "add_arguments", "main", "serve"]
 
 HELP = "a local web page that re-simulates as you move a slider: poles, T, adaptation, sensors, export as code"
 
-DESCRIPTION = (
-    "Starts the tuner: a web server on this machine and a page in your browser with a control for "
-    "each setting (poles, T, boundary layer, adaptation, output limit, sample time, sensors, noise, "
-    "disturbance), live plots of the run and its metrics, dsmc.design and dsmc.tune buttons, and an "
-    "export of the setting as Python, Rust or C. Ctrl-C stops it."
-)
+DESCRIPTION = """\
+Starts the tuner: a web server on this machine and a page in your browser with a control
+for each setting (poles, T, boundary layer, adaptation, output limit, sample time, sensors,
+noise, disturbance), live plots of the run and its metrics, dsmc.design and dsmc.tune
+buttons, and an export of the setting as Python, Rust or C. It serves this machine only
+unless --host says otherwise. Ctrl-C stops it. docs/tuner.md describes it."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -57,7 +58,10 @@ def serve(plant: str = "paper", host: str = "127.0.0.1", port: int = 8765, *, br
     """Runs the tuner for ``plant`` until Ctrl-C; prints the page's address first. Returns 0."""
     study = resolve(plant)
     remote = not (host == "localhost" or (_is_address(host) and is_loopback(host)))
-    server = TunerServer(study, host, port, allow_remote=remote)
+    try:
+        server = TunerServer(study, host, port, allow_remote=remote)
+    except OSError as error:  # the port is taken, or the address is not this machine's
+        raise DsmcError(f"cannot listen on {host} port {port}: {error.strerror or error}") from error
     print(f"dsmc tuner ({study.spec}) at {server.url}  (Ctrl-C stops it)", flush=True)
     if remote:
         print(f"dsmc tuner: listening on {host}: other hosts can reach it and run simulations here", file=sys.stderr)

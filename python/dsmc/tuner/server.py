@@ -141,6 +141,15 @@ class Handler(BaseHTTPRequestHandler):
         """The page, its assets, settings, runs, exports and the tune's progress."""
         self._route("GET")
 
+    def do_HEAD(self) -> None:  # noqa: N802
+        """As GET, without the body."""
+        self._route("GET")
+
+    def _refuse_method(self) -> None:
+        self._error(HTTPStatus.METHOD_NOT_ALLOWED, f"the tuner answers GET, HEAD and POST, not {self.command}")
+
+    do_PUT = do_DELETE = do_PATCH = do_OPTIONS = _refuse_method
+
     def do_POST(self) -> None:  # noqa: N802
         """design and tune."""
         length = int(self.headers.get("Content-Length") or 0)
