@@ -462,6 +462,23 @@ def test_a_plant_from_a_python_file(tmp_path):
             plants.resolve(spec)
 
 
+def test_the_python_export_of_a_plant_from_a_file_runs_from_any_folder(tmp_path):
+    (tmp_path / "plants").mkdir()
+    path = tmp_path / "plants" / "my_plant.py"
+    path.write_text(USER_PLANT)
+    t = Tuner(plants.resolve(f"{path}:plant"))
+    try:
+        query = "disturbance=2&horizon=2&sigma_wn=4"
+        _, answer = t.json(f"/api/run?{query}")
+        _, code = t.request(f"/api/export?language=python&{query}")
+    finally:
+        t.close()
+    exported = _run_export(code.decode(), tmp_path)  # the script runs in tmp_path, not beside the plant
+    for name, value in answer["metrics"].items():
+        if name != "after":
+            assert close(exported[name], value), (name, exported[name], value)
+
+
 def settings_run(study: plants.Study, spec: settings.Run) -> dict:
     from dsmc.tuner.api import run
 

@@ -85,10 +85,6 @@ class TuneJob:
         """Asks the search to end at its next generation."""
         self._stop.set()
 
-    def join(self, timeout: float | None = None) -> None:
-        """Waits for the thread."""
-        self._thread.join(timeout)
-
     def _progress(self, done: int, budget: int, best_cost: float) -> None:
         self.done, self.best_cost = done, best_cost
 

@@ -184,10 +184,12 @@ def _load_object(spec: str) -> Any:
 
 def _user(spec: str) -> Study:
     plant = _load_object(spec)
+    path_text, _, name = spec.rpartition(":")
+    absolute = f"{Path(path_text).resolve()}:{name}"  # exported code runs from any folder
     return Study(
         spec=spec, plant=plant, reference=Sine(0.5), x0=(0.0, 0.0), horizon=5.0, dt=1e-3,
         controller=dict(gains=Gains.paper()), d_max=1.2, d_rate_max=1.6,
-        plant_code=f"dsmc.tuner.plants.resolve({spec!r}).plant",
+        plant_code=f"dsmc.tuner.plants.resolve({absolute!r}).plant",
     )
 
 
