@@ -183,29 +183,57 @@ def _random_value(rng: random.Random, setting: settings.Setting | None) -> str:
     ])
 
 
+def _random_request(rng: random.Random, i: int) -> str:
+    """A path with a random query: mostly settings in or near their ranges, some malformed."""
+    if i % 50 == 49:  # a query that is not name=value pairs at all
+        query = rng.choice(["&&==&", "=1", "a=1&a=2", "%", "phi", "dt=%ff%fe", ";;", "points=1e9", "x" * 3000])
+    else:
+        names = [s.name for s in settings.SETTINGS]
+        chosen = rng.sample(names, rng.randint(1, 5))
+        if rng.random() < 0.1:
+            chosen.append(rng.choice(["junk", "kp", "gains", "points", "__class__"]))
+        pairs = [(n, _random_value(rng, next((s for s in settings.SETTINGS if s.name == n), None))) for n in chosen]
+        query = urllib.parse.urlencode(pairs)
+    return rng.choice(["/api/run?", "/api/run?points=500&", "/api/export?language=python&", "/api/export?"]) + query
+
+
 def test_1000_random_and_malformed_requests_give_no_server_error(tuner):
     rng = random.Random(26)
-    names = [s.name for s in settings.SETTINGS]
     statuses: dict[int, int] = {}
     for i in range(1000):
-        if i % 50 == 49:  # a query that is not name=value pairs at all
-            query = rng.choice(["&&==&", "=1", "a=1&a=2", "%", "phi", "dt=%ff%fe", ";;", "points=1e9", "x" * 3000])
-        else:
-            chosen = rng.sample(names, rng.randint(1, 5))
-            if rng.random() < 0.1:
-                chosen.append(rng.choice(["junk", "kp", "gains", "points", "__class__"]))
-            pairs = [(n, _random_value(rng, next((s for s in settings.SETTINGS if s.name == n), None))) for n in chosen]
-            query = urllib.parse.urlencode(pairs)
-        path = rng.choice(["/api/run?", "/api/run?points=500&", "/api/export?language=python&", "/api/export?"])
-        status, body = tuner.request(path + query)
+        path = _random_request(rng, i)
+        status, body = tuner.request(path)
         statuses[status] = statuses.get(status, 0) + 1
-        assert status < 500, (path + query, body[:300])
+        assert status < 500, (path, body[:300])
         if status == 400:
             assert "error" in json.loads(body)
     assert set(statuses) <= {200, 400}, statuses
     assert statuses.get(200, 0) > 100 and statuses.get(400, 0) > 100, statuses  # both kinds were exercised
     status, answer = tuner.json("/api/run")  # still up, still right
     assert status == 200 and answer["samples"] == 10001
+
+
+def test_requests_in_parallel_give_no_server_error(tuner):
+    """Four clients at once (the page, a script, ...): each answer is its own request's."""
+    failures: list[object] = []
+
+    def client(seed: int) -> None:
+        rng = random.Random(seed)
+        for i in range(40):
+            path = _random_request(rng, i)
+            status, body = tuner.request(path)
+            if status >= 500:
+                failures.append((path, status, body[:200]))
+        status, answer = tuner.json(f"/api/run?terminal_time={0.5 + 0.1 * seed}&points=200")
+        if status != 200 or answer["settings"]["terminal_time"] != 0.5 + 0.1 * seed:
+            failures.append((seed, status))
+
+    threads = [threading.Thread(target=client, args=(seed,)) for seed in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=300)
+    assert not failures and not any(t.is_alive() for t in threads), failures
 
 
 # The guard, the routes, the assets ---------------------------------------------------------------

@@ -133,3 +133,18 @@ def test_move_a_slider_see_the_change_export_and_rerun(page, tmp_path, record_pr
     page.screenshot(path=str(target), full_page=True)
     png = Path(target).read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 50_000
+
+
+def test_tune_shows_its_progress_and_fills_the_controls(page):
+    pytest.importorskip("cma")
+    before = page.evaluate("({...tuner.texts})")
+    page.fill("#budget", "14")
+    page.click("#tune")
+    page.wait_for_function("document.getElementById('tune-status').textContent.startsWith('tune done')",
+                           timeout=240_000)
+    assert page.locator("#tune-progress").evaluate("p => p.value") == 1.0
+    assert page.locator("#tune").is_enabled() and not page.locator("#tune-stop").is_enabled()
+    after = page.evaluate("({...tuner.texts})")
+    assert after != before and after["dt"] == before["dt"]  # the gains moved, the run's settings did not
+    assert "best" in page.locator("#report").text_content()
+    page.wait_for_function("tuner.current.settings.terminal_time === Number(tuner.texts.terminal_time)")

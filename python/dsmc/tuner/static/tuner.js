@@ -408,8 +408,8 @@ async function init() {
   tuneButtons(false);
   buildControls();
   showValues(tuner.defaults);
-  const { data } = await fetchRun(query({ points: PLOT_POINTS }));
-  tuner.baseline = data;
+  const { ok, data } = await fetchRun(query({ points: PLOT_POINTS }));
+  tuner.baseline = ok ? data : null; // a start that fails has no baseline; the status line says why
   schedule();
 }
 
