@@ -244,13 +244,9 @@ def _gains(study: Study, values: Mapping[str, Any]) -> Gains:
     root = cmath.sqrt(zeta * zeta - 1.0)
     poles = (-wn * (zeta - root), -wn * (zeta + root))
     sigma_poles = tuple(p.real if p.imag == 0.0 else p for p in poles)
-
-    def design() -> Gains:
+    try:
         return Gains.design(error_pole=v["error_pole"], sigma_poles=sigma_poles, reaching_rate=v["reaching_rate"],
                             g2=v["g2"], kd=v["kd"], kappa=v["kappa"], eta=v["eta"])
-
-    try:
-        return design()
     except DsmcError as error:
         named = _first_named(str(error), tuple(_DERIVED) + GAIN_SETTINGS, given[0])
         sources = _DERIVED.get(named, (named,))
@@ -295,6 +291,7 @@ class Run:
     plant: Any
     #: The keywords of ``dsmc.simulate`` besides the controller, plant, reference and x0.
     options: dict[str, Any]
+    #: Every setting's value: the ones given over the study's defaults.
     values: dict[str, Any]
 
 
