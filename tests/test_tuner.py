@@ -343,6 +343,46 @@ def test_the_c_export_compiles_against_the_header(tmp_path, tuner):
         assert done.returncode == 0, done.stderr
 
 
+C_CHECK = r"""
+#include <stdio.h>
+#include <string.h>
+#include "dsmc.h"
+dsmc_status tuned_config(dsmc_config_f64 *config);
+int main(void) {
+  dsmc_config_f64 config, paper;
+  dsmc_controller_f64 controller;
+  dsmc_status made = tuned_config(&config), started = dsmc_init_f64(&controller, &config);
+  dsmc_config_paper_f64(1.0, &paper);
+  printf("%s %s %d\n", dsmc_status_name(made), dsmc_status_name(started),
+         memcmp(&config.kp, &paper.kp, 8 * sizeof(double)) == 0 && config.terminal_time == paper.terminal_time);
+  return 0;
+}
+"""
+
+
+def test_the_c_export_is_accepted_by_the_c_api(tmp_path, tuner):
+    """Linked with libdsmc_ffi.a (built by examples/c/run.sh before the Python tests in run_all.sh):
+    each export validates and starts a controller; the default's gains and T are the paper's."""
+    gcc = shutil.which("gcc")
+    library = next((p for p in (REPO / "target" / k / "libdsmc_ffi.a" for k in ("release", "debug")) if p.is_file()),
+                   None)
+    if gcc is None or library is None:
+        if UNDER_RUN_ALL:
+            pytest.fail(f"run_all.sh builds target/release/libdsmc_ffi.a before the Python tests (gcc: {gcc})")
+        pytest.skip("needs gcc and target/*/libdsmc_ffi.a (cargo build -p dsmc-ffi)")
+    (tmp_path / "check.c").write_text(C_CHECK)
+    for query, paper in (("", 1), (CHANGED + "&switching=sign", 0), ("adaptation=fixed&chi=3", 1)):
+        _, code = tuner.request(f"/api/export?language=c&{query}")
+        (tmp_path / "tuned_config.c").write_bytes(code)
+        built = subprocess.run(
+            [gcc, "-std=c11", f"-I{REPO / 'crates' / 'dsmc-ffi' / 'include'}", str(tmp_path / "check.c"),
+             str(tmp_path / "tuned_config.c"), str(library), "-lm", "-lpthread", "-ldl", "-o", str(tmp_path / "check")],
+            capture_output=True, text=True)
+        assert built.returncode == 0, built.stderr
+        ran = subprocess.run([str(tmp_path / "check")], capture_output=True, text=True, timeout=60)
+        assert ran.stdout.split() == ["DSMC_STATUS_OK", "DSMC_STATUS_OK", str(paper)], (query, ran.stdout)
+
+
 def test_the_rust_export_is_the_checked_in_example(tuner):
     # crates/dsmc-core/tests/tuner_export.rs compiles this file and checks the Config it returns.
     status, code = tuner.request(f"/api/export?language=rust&{TUNER_RUST_QUERY}")
