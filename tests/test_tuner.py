@@ -553,6 +553,26 @@ def settings_run(study: plants.Study, spec: settings.Run) -> dict:
     return run(study, spec)
 
 
+def test_the_motor_is_the_tuning_guides_model_from_plant():
+    """The tuner's Motor against the guide's formulas through dsmc.model_from (complex step)."""
+    M = plants.Motor
+    f = lambda t, x1, x2: (-M.B_F * x2 - M.T_C * np.tanh(x2 / M.V_C)) / M.J  # noqa: E731
+    b = lambda t, x1, x2: M.K_T / M.J + 0.0 * x1  # noqa: E731
+
+    def d(t, x1, x2, u):
+        load = M.T_LOAD if t >= M.T_STEP else 0.0
+        true = (-M.B_F * x2 - M.T_C_TRUE * np.tanh(x2 / M.V_C) + M.K_T * u - load) / M.J_TRUE
+        return true - (f(t, x1, x2) + b(t, x1, x2) * u)
+
+    guide, motor = dsmc.model_from(f, b, d=d), plants.Motor()
+    for t, x, u in ((0.0, (0.1, -2.0), 0.3), (1.0, (-1.0, 0.02), -1.5), (2.5, (0.5, 0.0), 2.0), (3.0, (0.0, 3.0), 0.0)):
+        a, g = motor.model(t, x).as_dict(), guide.model(t, x).as_dict()
+        for name in a:
+            assert math.isclose(a[name], g[name], rel_tol=1e-12, abs_tol=1e-9), (name, a[name], g[name])
+        assert math.isclose(motor.acceleration(t, x, u), guide.acceleration(t, x, u), rel_tol=1e-12, abs_tol=1e-9)
+    assert dsmc.check_model(motor, 0.0, [(x1, x2) for x1 in (-1.0, 1.0) for x2 in (-2.0, -0.05, 0.0, 0.05, 2.0)]).ok
+
+
 def test_the_motor_is_the_tuning_guides(tmp_path):
     study = plants.resolve("motor")
     answer = settings_run(study, settings.build(study, {}))

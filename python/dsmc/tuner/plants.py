@@ -20,14 +20,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from dsmc._dsmc import Disturbance, Gains, InvertedPendulum, Sine
+from dsmc._dsmc import Disturbance, Gains, InvertedPendulum, Model, Sine
 from dsmc.errors import DsmcError
-from dsmc.modeling import model_from
 from dsmc.plant import Plant
 
-__all__ = ["NAMES", "Study", "motor_plant", "resolve"]
+__all__ = ["NAMES", "Motor", "ScaledDisturbance", "Study", "resolve"]
 
 #: The built-in studies of ``--plant``.
 NAMES = ("paper", "motor")
@@ -101,30 +98,33 @@ class ScaledDisturbance:
         return f"ScaledDisturbance({self.plant!r}, scale={self.scale!r})"
 
 
-# The DC motor of docs/tuning.md section 5, SI units: x1 = angle (rad), x2 = speed (rad/s), u = current (A).
-_J, _B_F, _K_T = 2.0e-3, 1.0e-3, 0.1  # inertia kg m^2, viscous friction N m s/rad, torque constant N m/A
-_T_C, _V_C = 0.02, 0.05  # smooth Coulomb friction T_c tanh(x2 / v_c): N m, rad/s
-_J_TRUE, _T_C_TRUE = 1.1 * _J, 0.03  # the real motor: 10 % more inertia, 50 % more friction
-_T_LOAD, _T_STEP = 0.05, 2.0  # the load torque step: 0.05 N m from t = 2 s
+class Motor:
+    """The DC motor of docs/tuning.md section 5, SI units: x1 = angle (rad), x2 = speed (rad/s),
+    u = current (A). The model: J x2' = -B_f x2 - T_c tanh(x2 / v_c) + K_t u, with the datasheet's
+    J and T_c; the real motor has 10 % more inertia, 50 % more friction and a 0.05 N m load from
+    t = 2 s, all of which is d. The partials are written out (the guide's ``dsmc.model_from``
+    plant computes the same by complex step, at about 20 times the cost in Python)."""
 
+    J, B_F, K_T = 2.0e-3, 1.0e-3, 0.1  # inertia kg m^2, viscous friction N m s/rad, torque constant N m/A
+    T_C, V_C = 0.02, 0.05  # smooth Coulomb friction T_c tanh(x2 / v_c): N m, rad/s
+    J_TRUE, T_C_TRUE = 1.1 * J, 0.03  # the real motor
+    T_LOAD, T_STEP = 0.05, 2.0  # the load torque step, N m, from t = 2 s
 
-def _motor_f(t: Any, x1: Any, x2: Any) -> Any:
-    return (-_B_F * x2 - _T_C * np.tanh(x2 / _V_C)) / _J
+    def model(self, t: float, x: tuple[float, float]) -> Model:
+        """f = (-B_f x2 - T_c tanh(x2 / v_c)) / J and b = K_t / J, with df/dx2; the rest are 0."""
+        tanh = math.tanh(x[1] / self.V_C)
+        return Model(
+            f=(-self.B_F * x[1] - self.T_C * tanh) / self.J, b=self.K_T / self.J,
+            df_dx2=(-self.B_F - self.T_C * (1.0 - tanh * tanh) / self.V_C) / self.J,
+        )
 
+    def acceleration(self, t: float, x: tuple[float, float], u: float) -> float:
+        """The real motor's x2', the load included."""
+        load = self.T_LOAD if t >= self.T_STEP else 0.0
+        return (-self.B_F * x[1] - self.T_C_TRUE * math.tanh(x[1] / self.V_C) + self.K_T * u - load) / self.J_TRUE
 
-def _motor_b(t: Any, x1: Any, x2: Any) -> Any:
-    return _K_T / _J + 0.0 * x1
-
-
-def _motor_d(t: Any, x1: Any, x2: Any, u: Any) -> Any:
-    load = _T_LOAD if t >= _T_STEP else 0.0
-    true = (-_B_F * x2 - _T_C_TRUE * np.tanh(x2 / _V_C) + _K_T * u - load) / _J_TRUE
-    return true - (_motor_f(t, x1, x2) + _motor_b(t, x1, x2) * u)
-
-
-def motor_plant() -> Any:
-    """The DC motor of docs/tuning.md section 5 as a ``dsmc.model_from`` plant."""
-    return model_from(_motor_f, _motor_b, d=_motor_d)
+    def __repr__(self) -> str:
+        return "Motor()"
 
 
 def _paper() -> Study:
@@ -140,11 +140,11 @@ def _paper() -> Study:
 def _motor() -> Study:
     gains = Gains.design(error_pole=-40.0, sigma_poles=(-40.0, -40.0), reaching_rate=100.0)
     return Study(
-        spec="motor", plant=motor_plant(), reference=Sine(1.0, omega=2.0), x0=(0.0, 0.0), horizon=4.0, dt=1e-3,
+        spec="motor", plant=Motor(), reference=Sine(1.0, omega=2.0), x0=(0.0, 0.0), horizon=4.0, dt=1e-3,
         controller=dict(gains=gains, terminal_time=0.5, phi=5.0, psi=100.0, output_limit=2.0, d_max=32.0,
                         d_rate_max=300.0, disturbance_period=math.pi),
         d_max=32.0, d_rate_max=300.0, units={"x1": "rad", "u": "A"},
-        plant_code="dsmc.tuner.plants.motor_plant()",
+        plant_code="dsmc.tuner.plants.Motor()",
     )
 
 
