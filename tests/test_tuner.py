@@ -160,11 +160,10 @@ def test_the_estimators_l_is_checked_by_the_core(tuner):
 
 
 def test_a_run_that_fails_is_a_400_saying_so(tuner):
-    # no adaptation, no switching, the disturbance ten times the paper's: the pendulum falls
+    # almost no switching and no reaching against ten times the paper's disturbance: the loop diverges
     status, answer = tuner.json("/api/run?adaptation=fixed&chi=0.01&disturbance=10&reaching_rate=0.01&kappa=0.01")
-    assert status in (200, 400)
-    if status == 400:
-        assert answer["error"].startswith("the run failed: ")
+    assert status == 400 and answer["setting"] is None, answer
+    assert answer["error"].startswith("the run failed: simulation stopped at step ") and "diverged" in answer["error"]
 
 
 def _random_value(rng: random.Random, setting: settings.Setting | None) -> str:
