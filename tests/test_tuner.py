@@ -627,3 +627,23 @@ def test_the_guide_describes_every_setting():
     missing = [s.name for s in settings.SETTINGS if f"`{s.name}`" not in guide]
     assert not missing, f"docs/tuner.md does not describe {missing}"
     assert "(figures/tuner.png)" in guide and (REPO / "docs" / "figures" / "tuner.png").is_file()
+
+
+@pytest.mark.parametrize("controller", [
+    dsmc.Controller.paper(),
+    dsmc.Controller(),
+    dsmc.Controller(dsmc.Gains(kp=1.0, ki=5.0, g1=3.0, gamma=0.5), terminal_time=0.3, switching="sign",
+                    output_limit=4.0, chi_hat_max=7.0, leakage=0.2),
+    dsmc.Controller(dsmc.Gains(kd=2.0, g2=1.5, kappa=3.0, eta=0.4), chi=6.0, phi=0.3),
+], ids=["paper", "recommended", "complex_sigma_poles_sign_limited", "fixed"])
+def test_a_controller_filled_into_the_controls_is_rebuilt(controller):
+    """What Design and Tune do: a controller becomes the controls' values (poles and all), and those
+    build the same controller again (the gains through Gains.design, so to rounding)."""
+    study = plants.resolve("paper")
+    values = settings.settings_of(controller, study)
+    defaults = settings.defaults(study)
+    rebuilt = settings.build(study, {k: v for k, v in values.items() if v != defaults[k]}).controller
+    for name, value in controller.gains.as_dict().items():
+        assert math.isclose(getattr(rebuilt.gains, name), value, rel_tol=1e-12), name
+    for name in ("terminal_time", "switching", "phi", "adaptive", "psi", "chi", "chi_hat_max", "leakage", "output_limit"):
+        assert getattr(rebuilt, name) == getattr(controller, name), name
