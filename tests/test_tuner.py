@@ -270,6 +270,7 @@ def test_the_page_and_its_assets_are_served_from_the_package(tuner):
     for bad in ("/static/../__init__.py", "/static/%2e%2e/server.py", "/static/", "/static/nothing.js", "/etc/passwd"):
         assert tuner.request(bad)[0] == 404, bad
     assert tuner.request("/", method="HEAD") == (200, b"")
+    assert tuner.request("/api/tune/stop", method="POST", headers={"Content-Length": "x"})[0] == 400
     for method in ("PUT", "DELETE", "OPTIONS", "PATCH"):
         assert tuner.request("/api/run", method=method)[0] == 405, method
     js = (resources.files("dsmc.tuner") / "static" / "tuner.js").read_text()

@@ -152,9 +152,16 @@ class Handler(BaseHTTPRequestHandler):
 
     def do_POST(self) -> None:  # noqa: N802
         """design and tune."""
-        length = int(self.headers.get("Content-Length") or 0)
+        try:
+            length = int(self.headers.get("Content-Length") or 0)
+        except ValueError:
+            length = -1
+        if not 0 <= length <= 1 << 16:  # the buttons send no body: settings are in the query
+            self.close_connection = True
+            self._error(HTTPStatus.BAD_REQUEST, "a POST to the tuner carries no body (at most 64 KiB)")
+            return
         if length:
-            self.rfile.read(min(length, 1 << 16))
+            self.rfile.read(length)
         self._route("POST")
 
     def _route(self, method: str) -> None:
