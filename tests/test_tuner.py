@@ -646,5 +646,6 @@ def test_a_controller_filled_into_the_controls_is_rebuilt(controller):
     rebuilt = settings.build(study, {k: v for k, v in values.items() if v != defaults[k]}).controller
     for name, value in controller.gains.as_dict().items():
         assert math.isclose(getattr(rebuilt.gains, name), value, rel_tol=1e-12), name
-    for name in ("terminal_time", "switching", "phi", "adaptive", "psi", "chi", "chi_hat_max", "leakage", "output_limit"):
+    kept = ("terminal_time", "switching", "phi", "adaptive", "psi", "chi", "chi_hat_max", "leakage", "output_limit")
+    for name in kept:
         assert getattr(rebuilt, name) == getattr(controller, name), name
