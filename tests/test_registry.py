@@ -16,7 +16,7 @@ WRITTEN = ("paper", "arm", "compare", "robustness")
 
 
 def test_the_registry_lists_the_studies_in_order():
-    assert studies.NAMES == ("paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune")
+    assert studies.NAMES == ("paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "mujoco")
     names = [m.NAME for m in studies.available()]
     assert names[: len(WRITTEN)] == list(WRITTEN)  # the others follow once written
     assert names == [n for n in studies.NAMES if studies.load(n) is not None]

@@ -1,0 +1,112 @@
+"""``Model``: the nominal model x2' = f(x) + B(x) u of a MuJoCo model's joints, as the law (13)
+needs it, with f, B from MuJoCo and their partials by dsmc's central differences."""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from dsmc.modeling import model_from_multi
+from dsmc.mujoco.selection import ModelSource, load, select
+
+__all__ = ["Model"]
+
+
+class Model:
+    """The nominal model of a MuJoCo model's joints: x1 = q, x2 = q' of ``joints``, u the
+    controls of ``actuators`` (see ``dsmc.mujoco.selection.select`` for the defaults), and
+
+        f(q, q') = [M^-1 (qfrc_passive - qfrc_bias)]_joints,
+        B(q)     = [M^-1 A^T]_joints,actuators diag(gain),
+
+    with M the joint-space inertia (``mj_fullM``'s), qfrc_bias = C(q, q') q' + g(q),
+    qfrc_passive the springs, damping, gravity compensation and fluid forces, A the actuators'
+    moment arms (``actuator_moment``, nu x nv) and gain each motor's force per unit control. These
+    are MuJoCo's own quantities, computed by ``mj_fwdPosition`` and ``mj_fwdVelocity`` at (q, q'):
+    what MuJoCo's forward dynamics gives before its constraint solver. So joint limits, contacts
+    and dry friction (``frictionloss``, a constraint in MuJoCo) are not in f: the model is the
+    smooth part, as a nominal model should be. Joints not selected are where ``qpos0`` puts them,
+    at rest, and free (f and B are the selected joints' rows of the whole model's, e.g. with a
+    Gymnasium env's target joints aside).
+
+    ``model(t, x)`` (x of shape (2, N)) returns the N-channel model object the controller's
+    ``step`` takes, with the six partials. MuJoCo is time-invariant, so df/dt = dB/dt = 0, and B
+    depends on q only, so dB/dq' = 0; these come out exactly 0. df/dq, df/dq' and dB/dq are
+    central differences with dsmc's step h = cbrt(eps) max(1, |v|) (``dsmc.model_from_multi``
+    with ``method="central"``): accurate to about 1e-10 relative on the scale of f and B (the
+    error analysis of ``dsmc.modeling``, tested against the closed-form two-link arm in
+    tests/test_mujoco.py). ``acceleration(t, x, u)`` is the nominal f + B u, so a ``Model`` is
+    also a plant ``simulate_multi`` can integrate.
+
+    Cost per ``model`` call: 4 N + 1 evaluations of MuJoCo's position and velocity stages (f and
+    B share each point; the t-differences reuse the centre) and as many solves with M.
+    """
+
+    def __init__(
+        self,
+        model: ModelSource,
+        joints: Sequence[str | int] | None = None,
+        actuators: Sequence[str | int] | None = None,
+    ) -> None:
+        self.mjmodel = load(model)
+        self.selection = select(self.mjmodel, joints, actuators)
+        self._data = mujoco.MjData(self.mjmodel)
+        self._moment = np.zeros((self.mjmodel.nu, self.mjmodel.nv))
+        # Every point of one model() call's stencil, so that f and B share the evaluations.
+        self._cache: OrderedDict[bytes, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._cache_size = 4 * self.channels + 3
+        self._plant = model_from_multi(
+            lambda t, q, qd: self.f_and_b(q, qd)[0],
+            lambda t, q, qd: self.f_and_b(q, qd)[1],
+            self.channels,
+            method="central",
+        )
+
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+        return self.selection.channels
+
+    def f_and_b(self, q: npt.ArrayLike, qd: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """f (N,) and B (N, N) at joint positions q and rates qd (see the class docs). Cost: one
+        position and one velocity stage of MuJoCo and one solve with M for N + 1 right-hand
+        sides (none when (q, qd) was among the last 4 N + 3 points)."""
+        q = np.asarray(q, dtype=np.float64)
+        qd = np.asarray(qd, dtype=np.float64)
+        key = q.tobytes() + qd.tobytes()
+        hit = self._cache.get(key)
+        if hit is not None:
+            self._cache.move_to_end(key)
+            return hit
+        m, d, s = self.mjmodel, self._data, self.selection
+        d.qpos[s.qpos] = q
+        d.qvel[s.dof] = qd
+        mujoco.mj_fwdPosition(m, d)
+        mujoco.mj_fwdVelocity(m, d)
+        mujoco.mju_sparse2dense(self._moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind)
+        rhs = np.vstack([d.qfrc_passive - d.qfrc_bias, self._moment[s.actuator] * s.gain[:, None]])
+        solved = np.empty_like(rhs)
+        mujoco.mj_solveM(m, d, solved, rhs)  # each row: M^-1 row
+        result = (solved[0, s.dof].copy(), solved[1:, s.dof].T.copy())
+        self._cache[key] = result
+        if len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return result
+
+    def model(self, t: float, x: npt.ArrayLike):  # -> the N-channel model of dsmc
+        """f, B and their partials at state x = (q, q') (shape (2, N)), as the N-channel model
+        object the controller's ``step`` takes. DsmcError for a state of the wrong shape or not
+        finite."""
+        return self._plant.model(t, x)
+
+    def acceleration(self, t: float, x: npt.ArrayLike, u: npt.ArrayLike) -> np.ndarray:
+        """The nominal joint accelerations f + B u, shape (N,)."""
+        return self._plant.acceleration(t, x, u)
+
+    def __repr__(self) -> str:
+        joints = ", ".join(self.selection.joint_names)
+        return f"dsmc.mujoco.Model({self.channels} channels: {joints})"
