@@ -354,7 +354,9 @@ def test_study_dsmc_beats_computed_torque(study):
 def test_study_writes_its_figure_and_settings(study):
     out, result, summary = study
     assert summary["joints"] == ["shoulder", "elbow"]
-    assert summary["settings"] == {"horizon": 10.0, "dt": 1e-3, "pole": -10.0, "mass_scale": 1.25, "acceleration": "measured"}
+    assert summary["settings"] == {"horizon": 10.0, "dt": 1e-3, "pole": -10.0, "mass_scale": 1.25, "acceleration": "measured",
+        "friction_scale": 1.0,
+    }
     assert summary["samples"] == 10001
     assert summary["fixed"]["torque_limits"] == [[-60.0, 60.0], [-30.0, 30.0]]
     width, height = png_size(out / "mujoco.png")

@@ -35,7 +35,7 @@ from dsmc.studies.common import write_json
 __all__ = ["DESCRIPTION", "HELP", "NAME", "MujocoSettings", "add_arguments", "controllers", "figure", "main", "run", "summarize"]
 
 NAME = "mujoco"
-HELP = "dsmc against computed-torque PD on a MuJoCo arm with a 25 % mass error: figure and mujoco.json"
+HELP = "dsmc against computed-torque PD on a MuJoCo arm, its model 1.25 times too heavy: figure and mujoco.json"
 
 #: q(0) = (0.2, 0.6) rad at rest, as in the arm study.
 MUJOCO_Q0 = (0.2, 0.6)
@@ -63,6 +63,9 @@ class MujocoSettings:
     mass_scale: float = 1.25
     #: The q'' dsmc's law uses: MuJoCo's at each sample ("measured") or the model's ("nominal").
     acceleration: Literal["measured", "nominal"] = "measured"
+    #: The arm's dry friction over the shipped arm's (0.2 and 0.1 N m): what dsmc's smooth law
+    #: rejects least well, a torque that jumps where a joint reverses.
+    friction_scale: float = 1.0
 
     def __post_init__(self) -> None:
         """Rejects values the study cannot use (MuJoCo and the core check the rest)."""
@@ -72,6 +75,8 @@ class MujocoSettings:
             raise ValueError(f"pole must be a finite number < 0, not {self.pole!r}")
         if not (math.isfinite(self.mass_scale) and self.mass_scale > 0):
             raise ValueError(f"mass_scale must be a finite number > 0, not {self.mass_scale!r}")
+        if not (math.isfinite(self.friction_scale) and self.friction_scale >= 0):
+            raise ValueError(f"friction_scale must be a finite number >= 0, not {self.friction_scale!r}")
         if self.acceleration not in ("measured", "nominal"):
             raise ValueError(f"acceleration must be measured or nominal, not {self.acceleration!r}")
 
@@ -94,7 +99,7 @@ def run(settings: MujocoSettings = MujocoSettings()) -> dict[str, Any]:
     """Both controllers' runs on the shipped arm, by row name (``dsmc.mujoco.Run`` each)."""
     import dsmc.mujoco as dm
 
-    plant = dm.Plant(dm.arm())
+    plant = dm.Plant(dm.scaled(dm.arm(), frictionloss=settings.friction_scale))
     model = dm.Model(dm.scaled(dm.arm(), mass=settings.mass_scale, damping=0.0, frictionloss=0.0))
     runs = {}
     for name, controller in controllers(settings, model, plant.limits).items():
@@ -133,7 +138,7 @@ def summarize(runs: dict[str, Any], settings: MujocoSettings) -> dict[str, Any]:
         "settings": dataclasses.asdict(settings),
         "fixed": {
             "arm": "dsmc.mujoco.arm(): TwoLinkArm.standard()'s links, joint damping 0.5 and 0.3 N m s/rad, "
-            "dry friction 0.2 and 0.1 N m",
+            "dry friction 0.2 and 0.1 N m times friction_scale",
             "torque_limits": plant.limits.tolist(),
             "mujoco": {"integrator": "implicitfast", "timestep": plant.timestep},
             "nominal_model": "masses and inertias times mass_scale, no damping, no dry friction",
@@ -178,7 +183,7 @@ Drives the shipped MJCF two-link arm (dsmc.mujoco.arm(): two uniform 1 kg, 1 m l
 vertical plane, joint damping and dry friction, torque limits 60 and 30 N m), integrated by
 MuJoCo, with dsmc and with computed-torque PD sampled every --dt. Both use a nominal model whose
 masses and inertias are --mass-scale times the arm's, without damping or friction, and put every
-pole at --pole. The joints track q1d = 0.5 sin(t), q2d = 0.4 + 0.3 sin(1.5 t) from q(0) = (0.2,
+pole at --pole; --friction-scale scales the arm's dry friction. The joints track q1d = 0.5 sin(t), q2d = 0.4 + 0.3 sin(1.5 t) from q(0) = (0.2,
 0.6) rad. Writes the figure mujoco and mujoco.json (rows dsmc and computed_torque: max |e| per
 joint after 2 s, total variation of u) into --out. Needs the mujoco extra."""
 
@@ -198,6 +203,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--acceleration", choices=("measured", "nominal"), default=defaults.acceleration,
         help="the q'' dsmc's law uses: MuJoCo's at each sample, or the nominal model's",
     )
+    parser.add_argument(
+        "--friction-scale", type=float, default=defaults.friction_scale,
+        help="the arm's dry friction over the shipped arm's 0.2 and 0.1 N m",
+    )
 
 
 def main(args: argparse.Namespace) -> list[Path]:
@@ -208,7 +217,8 @@ def main(args: argparse.Namespace) -> list[Path]:
     except ImportError as error:
         raise ValueError(f'MuJoCo is needed: pip install "dsmc[mujoco]" ({error.__cause__ or error})') from error
     settings = MujocoSettings(
-        horizon=args.horizon, dt=args.dt, pole=args.pole, mass_scale=args.mass_scale, acceleration=args.acceleration
+        horizon=args.horizon, dt=args.dt, pole=args.pole, mass_scale=args.mass_scale,
+        acceleration=args.acceleration, friction_scale=args.friction_scale,
     )
     runs = run(settings)
     summary = summarize(runs, settings)
