@@ -390,3 +390,13 @@ def test_the_gymnasium_example_tracks():
     )
     errors = [float(v) for v in result.stdout.split("max |e| after 2 s:")[1].split("rad")[0].split(",")]
     assert len(errors) == 2 and max(errors) < 2e-3, result.stdout
+
+
+def test_a_model_is_a_plant_simulate_multi_integrates():
+    """Model.acceleration is f + B u, so the nominal model is also a plant for dsmc's own RK4
+    loop; with model = truth the controller tracks to the integrator's accuracy."""
+    model = dm.Model(dm.arm())
+    reference = [dsmc.Sine(0.5), dsmc.Sine(0.3, offset=0.4)]
+    sim = dsmc.simulate_multi(dsmc.MultiController(channels=2), model, reference, [[0.0, 0.4], [0.0, 0.0]],
+                              horizon=3.0, dt=1e-3)
+    assert np.max(np.abs(sim.e[-1])) < 1e-6

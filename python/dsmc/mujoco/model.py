@@ -37,10 +37,13 @@ class Model:
     ``step`` takes, with the six partials. MuJoCo is time-invariant, so df/dt = dB/dt = 0, and B
     depends on q only, so dB/dq' = 0; these come out exactly 0. df/dq, df/dq' and dB/dq are
     central differences with dsmc's step h = cbrt(eps) max(1, |v|) (``dsmc.model_from_multi``
-    with ``method="central"``): accurate to about 1e-10 relative on the scale of f and B (the
-    error analysis of ``dsmc.modeling``, tested against the closed-form two-link arm in
-    tests/test_mujoco.py). ``acceleration(t, x, u)`` is the nominal f + B u, so a ``Model`` is
-    also a plant ``simulate_multi`` can integrate.
+    with ``method="central"``). Their error is h^2 |g'''| / 6 plus MuJoCo's rounding of f or B
+    divided by h; MuJoCo's f carries a few 1e-14 (a few eps times the torques summed), so the
+    second term dominates: better than 1e-8 relative, on the scale 1 + |partial| (on the
+    two-link arm at 40 random states with rates up to 3 rad/s: worst 1.6e-9, 8.5e-9 absolute on
+    df/dq; tests/test_mujoco.py checks them against the closed form within that error bound
+    and against a five-point difference). ``acceleration(t, x, u)`` is the nominal f + B u, so a
+    ``Model`` is also a plant ``simulate_multi`` can integrate.
 
     Cost per ``model`` call: 4 N + 1 evaluations of MuJoCo's position and velocity stages (f and
     B share each point; the t-differences reuse the centre) and as many solves with M.
