@@ -11,12 +11,12 @@ import numpy as np
 import numpy.typing as npt
 
 from dsmc.modeling import model_from_multi
-from dsmc.mujoco.selection import ModelSource, load, select
+from dsmc.mujoco.selection import JointChannels, ModelSource
 
 __all__ = ["Model"]
 
 
-class Model:
+class Model(JointChannels):
     """The nominal model of a MuJoCo model's joints: x1 = q, x2 = q' of ``joints``, u the
     controls of ``actuators`` (see ``dsmc.mujoco.selection.select`` for the defaults), and
 
@@ -55,9 +55,7 @@ class Model:
         joints: Sequence[str | int] | None = None,
         actuators: Sequence[str | int] | None = None,
     ) -> None:
-        self.mjmodel = load(model)
-        self.selection = select(self.mjmodel, joints, actuators)
-        self._data = mujoco.MjData(self.mjmodel)
+        super().__init__(model, joints, actuators)
         self._moment = np.zeros((self.mjmodel.nu, self.mjmodel.nv))
         # Every point of one model() call's stencil, so that f and B share the evaluations.
         self._cache: OrderedDict[bytes, tuple[np.ndarray, np.ndarray]] = OrderedDict()
@@ -68,11 +66,6 @@ class Model:
             self.channels,
             method="central",
         )
-
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-        return self.selection.channels
 
     def f_and_b(self, q: npt.ArrayLike, qd: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """f (N,) and B (N, N) at joint positions q and rates qd (see the class docs). Cost: one
@@ -85,7 +78,7 @@ class Model:
         if hit is not None:
             self._cache.move_to_end(key)
             return hit
-        m, d, s = self.mjmodel, self._data, self.selection
+        m, d, s = self.mjmodel, self.data, self.selection
         d.qpos[s.qpos] = q
         d.qvel[s.dof] = qd
         mujoco.mj_fwdPosition(m, d)
@@ -111,5 +104,4 @@ class Model:
         return self._plant.acceleration(t, x, u)
 
     def __repr__(self) -> str:
-        joints = ", ".join(self.selection.joint_names)
-        return f"dsmc.mujoco.Model({self.channels} channels: {joints})"
+        return f"dsmc.mujoco.Model({self._describe()})"

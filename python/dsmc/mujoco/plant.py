@@ -10,12 +10,12 @@ import numpy as np
 import numpy.typing as npt
 
 from dsmc.errors import DsmcError
-from dsmc.mujoco.selection import ModelSource, load, select, vector
+from dsmc.mujoco.selection import JointChannels, ModelSource, vector
 
 __all__ = ["Plant"]
 
 
-class Plant:
+class Plant(JointChannels):
     """A MuJoCo model's joints as the plant a sampled controller drives: the truth, with
     everything MuJoCo simulates (dry friction, joint limits, contacts, the other bodies).
 
@@ -34,15 +34,8 @@ class Plant:
         joints: Sequence[str | int] | None = None,
         actuators: Sequence[str | int] | None = None,
     ) -> None:
-        self.mjmodel = load(model)
-        self.selection = select(self.mjmodel, joints, actuators)
-        self.data = mujoco.MjData(self.mjmodel)
+        super().__init__(model, joints, actuators)
         self._forward_done = False
-
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-        return self.selection.channels
 
     @property
     def timestep(self) -> float:
@@ -127,5 +120,4 @@ class Plant:
             raise DsmcError(f"MuJoCo's accelerations stopped being finite by t = {self.time:.6g} s (it reset the state)")
 
     def __repr__(self) -> str:
-        joints = ", ".join(self.selection.joint_names)
-        return f"dsmc.mujoco.Plant({self.channels} channels: {joints}; timestep {self.timestep:g} s)"
+        return f"dsmc.mujoco.Plant({self._describe()}; timestep {self.timestep:g} s)"

@@ -14,7 +14,7 @@ import numpy as np
 
 from dsmc.errors import DsmcError, DsmcTypeError
 
-__all__ = ["MAX_CHANNELS", "Selection", "load", "select", "vector"]
+__all__ = ["MAX_CHANNELS", "JointChannels", "Selection", "load", "select", "vector"]
 
 #: dsmc's N-channel controller takes N = 1, 2 or 3 channels.
 MAX_CHANNELS = 3
@@ -130,3 +130,28 @@ def vector(value: object, n: int, name: str) -> np.ndarray:
     if not np.all(np.isfinite(out)):
         raise DsmcError(f"{name} must be finite, not {out.tolist()!r}")
     return out
+
+
+class JointChannels:
+    """What ``Plant`` and ``Model`` share: the MuJoCo model (``mjmodel``), the channels
+    (``selection``, from ``joints`` and ``actuators`` as ``select`` takes them) and a ``data``
+    of MuJoCo's to compute in."""
+
+    def __init__(
+        self,
+        model: ModelSource,
+        joints: Sequence[str | int] | None = None,
+        actuators: Sequence[str | int] | None = None,
+    ) -> None:
+        self.mjmodel = load(model)
+        self.selection = select(self.mjmodel, joints, actuators)
+        self.data = mujoco.MjData(self.mjmodel)
+
+    @property
+    def channels(self) -> int:
+        """The number of channels N."""
+        return self.selection.channels
+
+    def _describe(self) -> str:
+        """"N channels: joint, joint", for reprs."""
+        return f"{self.channels} channels: " + ", ".join(self.selection.joint_names)
