@@ -316,6 +316,14 @@ def test_computed_torque_tracks_exactly_where_the_model_is_the_truth():
     assert 1.7 < deviations[0] / deviations[1] < 2.3, deviations
 
 
+def test_simulate_leaves_the_controller_passed_in_as_it_was():
+    plant, model = dm.Plant(dm.arm()), dm.Model(dm.arm())
+    controller = dsmc.MultiController(channels=2, u0=[20.0, 5.0])
+    run = dm.simulate(controller, plant, model, [0.2, 0.5], [0.2, 0.5], horizon=0.1, dt=1e-3)
+    assert np.array_equal(controller.u, [20.0, 5.0]) and np.array_equal(run.controller.u, run.u[-1])
+    assert run.controller is not controller
+
+
 def test_simulate_refuses_bad_settings():
     plant, model = dm.Plant(dm.arm()), dm.Model(dm.arm())
     ct = dm.ComputedTorque((-10.0, -10.0))

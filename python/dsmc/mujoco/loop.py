@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -68,6 +69,7 @@ class Run:
     applied: np.ndarray
     reference: np.ndarray
     e: np.ndarray
+    controller: Any
 
     def max_abs_error(self, after: float = 0.0) -> np.ndarray:
         """max |e| per channel over the samples with t >= after, shape (N,)."""
@@ -99,7 +101,9 @@ def simulate(
     ``model``, then the plant holds its ``u`` for dt. ``acceleration="measured"`` passes MuJoCo's
     q'' at the sample (the previous u held; one ``mj_forward`` per sample), ``"nominal"`` None
     (dsmc then uses f + B u). Returns the ``Run``. DsmcError for bad settings (before any step)
-    or what the controller or MuJoCo reject; ``controller`` keeps the state the run left it in.
+    or what the controller or MuJoCo reject. The controller passed in is never changed: the run
+    steps a deep copy (``run.controller``). The plant is reset to (q0, qd0) first and left in the
+    run's final state.
     """
     if not (isinstance(horizon, (int, float)) and math.isfinite(horizon) and horizon > 0):
         raise DsmcError(f"horizon must be a finite number > 0, not {horizon!r}")
@@ -110,6 +114,7 @@ def simulate(
     plant.substeps(dt)  # checks dt
     n, samples = plant.channels, int(math.floor(horizon / dt + 1e-9)) + 1
     plant.reset(q0, qd0)
+    controller = copy.deepcopy(controller)
     out = {name: np.empty((samples, n)) for name in ("q", "qd", "u", "applied", "reference")}
     t = dt * np.arange(samples)
     for k in range(samples):
@@ -122,4 +127,4 @@ def simulate(
             plant.advance(dt)
         out["q"][k], out["qd"][k], out["u"][k], out["reference"][k] = x[0], x[1], u, r[:, 0]
         out["applied"][k] = plant.applied
-    return Run(t=t, e=out["q"] - out["reference"], **out)
+    return Run(t=t, e=out["q"] - out["reference"], controller=controller, **out)
