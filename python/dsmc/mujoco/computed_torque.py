@@ -51,12 +51,15 @@ class ComputedTorque:
         self, t: float, x: Any, reference: Any, plant: Any, dt: float, acceleration: Any = None
     ) -> ComputedTorqueOutput:
         """u at (t, x) for reference values (r, r', r'', ...) per channel; ``plant`` gives the
-        nominal model (``model(t, x)`` with ``f`` and ``b``); ``dt`` and ``acceleration`` are
+        nominal model (``f_and_b(q, q')``, or ``model(t, x)`` with ``f`` and ``b``); ``dt`` and ``acceleration`` are
         unused (no state, no acceleration feedback). DsmcError for a singular B."""
         x = np.asarray(x, dtype=np.float64)
         r = np.asarray(reference, dtype=np.float64)
-        model = plant.model(t, x)
-        f, b = np.asarray(model.f), np.asarray(model.b)
+        if hasattr(plant, "f_and_b"):  # a dsmc.mujoco.Model: f and B without the partials
+            f, b = plant.f_and_b(x[0], x[1])
+        else:
+            model = plant.model(t, x)
+            f, b = np.asarray(model.f), np.asarray(model.b)
         v = r[:, 2] - self.kd * (x[1] - r[:, 1]) - self.kp * (x[0] - r[:, 0])
         try:
             u = np.linalg.solve(b, v - f)

@@ -98,7 +98,8 @@ def simulate(
     """Runs ``controller`` on ``plant`` from (q0, qd0) (rates default 0) for ``horizon`` seconds,
     sampling every ``dt`` (a whole number of the plant's MuJoCo timesteps): at each sample the
     controller's ``step(t, x, reference_values, model, dt, acceleration)`` with the nominal
-    ``model``, then the plant holds its ``u`` for dt. ``acceleration="measured"`` passes MuJoCo's
+    ``model``, then the plant holds its ``u`` for dt. Before the first sample the actuators hold
+    the controller's present ``u`` where it has one (dsmc's u(0)), else 0. ``acceleration="measured"`` passes MuJoCo's
     q'' at the sample (the previous u held; one ``mj_forward`` per sample), ``"nominal"`` None
     (dsmc then uses f + B u). Returns the ``Run``. DsmcError for bad settings (before any step)
     or what the controller or MuJoCo reject. The controller passed in is never changed: the run
@@ -115,6 +116,9 @@ def simulate(
     n, samples = plant.channels, int(math.floor(horizon / dt + 1e-9)) + 1
     plant.reset(q0, qd0)
     controller = copy.deepcopy(controller)
+    held = getattr(controller, "u", None)  # dsmc's u(0); a controller without one starts at 0
+    if held is not None:
+        plant.hold(held)
     out = {name: np.empty((samples, n)) for name in ("q", "qd", "u", "applied", "reference")}
     t = dt * np.arange(samples)
     for k in range(samples):

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from dsmc.modeling import model_from_multi
-from dsmc.mujoco.selection import JointChannels, ModelSource
+from dsmc.mujoco.selection import JointChannels, ModelSource, vector
 
 __all__ = ["Model"]
 
@@ -70,9 +70,9 @@ class Model(JointChannels):
     def f_and_b(self, q: npt.ArrayLike, qd: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """f (N,) and B (N, N) at joint positions q and rates qd (see the class docs). Cost: one
         position and one velocity stage of MuJoCo and one solve with M for N + 1 right-hand
-        sides (none when (q, qd) was among the last 4 N + 3 points)."""
-        q = np.asarray(q, dtype=np.float64)
-        qd = np.asarray(qd, dtype=np.float64)
+        sides (none when (q, qd) was among the last 4 N + 3 points). DsmcError unless q and qd
+        are N finite numbers each."""
+        q, qd = vector(q, self.channels, "q"), vector(qd, self.channels, "qd")
         key = q.tobytes() + qd.tobytes()
         hit = self._cache.get(key)
         if hit is not None:
