@@ -335,6 +335,12 @@ def test_simulate_refuses_bad_settings():
         dm.simulate(ct, plant, model, [0.0], [0.0, 0.0], horizon=1.0, dt=1e-3)
     with pytest.raises(dsmc.DsmcError, match="poles"):
         dm.ComputedTorque((-1.0, 2.0))
+    with pytest.raises(dsmc.DsmcTypeError, match="control period"):
+        plant.substeps(None)
+    with pytest.raises(dsmc.DsmcError, match="mass must be"):
+        dm.scaled(dm.arm(), mass=0.0)
+    with pytest.raises(dsmc.DsmcError, match="frictionloss must be"):
+        dm.scaled(dm.arm(), frictionloss=math.nan)
 
 
 # --- the study ------------------------------------------------------------------------------------

@@ -99,9 +99,9 @@ def simulate(
     sampling every ``dt`` (a whole number of the plant's MuJoCo timesteps): at each sample the
     controller's ``step(t, x, reference_values, model, dt, acceleration)`` with the nominal
     ``model``, then the plant holds its ``u`` for dt. Before the first sample the actuators hold
-    the controller's present ``u`` where it has one (dsmc's u(0)), else 0. ``acceleration="measured"`` passes MuJoCo's
-    q'' at the sample (the previous u held; one ``mj_forward`` per sample), ``"nominal"`` None
-    (dsmc then uses f + B u). Returns the ``Run``. DsmcError for bad settings (before any step)
+    the controller's present ``u`` where it has one (dsmc's u(0)), else 0.
+    ``acceleration="measured"`` passes MuJoCo's q'' at the sample (the previous u held; one
+    ``mj_forward`` per sample), ``"nominal"`` None (dsmc then uses f + B u). Returns the ``Run``. DsmcError for bad settings (before any step)
     or what the controller or MuJoCo reject. The controller passed in is never changed: the run
     steps a deep copy (``run.controller``). The plant is reset to (q0, qd0) first and left in the
     run's final state.

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from dsmc.errors import DsmcError
+from dsmc.errors import DsmcError, DsmcTypeError
 from dsmc.mujoco.selection import JointChannels, ModelSource, vector
 
 __all__ = ["Plant"]
@@ -101,6 +101,8 @@ class Plant(JointChannels):
 
     def substeps(self, duration: float) -> int:
         """How many MuJoCo steps make ``duration``; DsmcError unless a whole number >= 1 (to 1e-9)."""
+        if isinstance(duration, bool) or not isinstance(duration, (int, float)):
+            raise DsmcTypeError(f"the control period must be a number of seconds, not {duration!r}")
         steps = duration / self.timestep
         count = round(steps)
         if not math.isfinite(steps) or count < 1 or abs(steps - count) > 1e-9 * max(1.0, steps):

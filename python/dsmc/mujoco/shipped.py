@@ -35,9 +35,11 @@ def scaled(model: mujoco.MjModel, *, mass: float = 1.0, damping: float = 1.0, fr
     damping times ``damping`` and dry friction times ``frictionloss``: a nominal model with
     known errors (``scaled(arm(), mass=1.25, damping=0, frictionloss=0)`` is 25 % heavier than the
     arm and frictionless). Each factor finite and >= 0 (``mass`` > 0), else DsmcError."""
-    for name, value, least in (("mass", mass, 0.0), ("damping", damping, None), ("frictionloss", frictionloss, None)):
-        if not math.isfinite(value) or value < 0 or (least is not None and value <= least):
-            raise DsmcError(f"{name} must be a finite factor {'> 0' if least is not None else '>= 0'}, not {value!r}")
+    if not (math.isfinite(mass) and mass > 0):
+        raise DsmcError(f"mass must be a finite factor > 0, not {mass!r}")
+    for name, value in (("damping", damping), ("frictionloss", frictionloss)):
+        if not (math.isfinite(value) and value >= 0):
+            raise DsmcError(f"{name} must be a finite factor >= 0, not {value!r}")
     out = copy.deepcopy(model)
     out.body_mass[:] *= mass
     out.body_inertia[:] *= mass
