@@ -1,7 +1,7 @@
 """dsmc driving a Gymnasium MuJoCo environment: the two-joint arm of Reacher-v5 tracks joint-angle
 sines through ``env.step``, with the nominal model taken from the environment's own MuJoCo model.
 
-    pip install "dsmc[mujoco,gym]"
+    pip install "dsmc[mujoco]" "gymnasium[mujoco]"
     python examples/gymnasium_reacher.py --seconds 10
 
 The environment samples at ``env.unwrapped.dt`` (20 ms: two 10 ms RK4 steps per action) and its

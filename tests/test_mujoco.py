@@ -397,7 +397,7 @@ def test_the_arm_ships_with_the_package():
 
 
 def test_the_gymnasium_example_tracks():
-    pytest.importorskip("gymnasium")
+    pytest.importorskip("gymnasium.envs.mujoco")  # gymnasium[mujoco], in the test extra
     result = subprocess.run(
         [sys.executable, str(REPO / "examples" / "gymnasium_reacher.py"), "--seconds", "4"],
         capture_output=True, text=True, timeout=300, check=True,

@@ -32,7 +32,8 @@ dsmc paper``, ``arm``, ``compare``, ``robustness``, ``tune``, ...) are the modul
 
 Optional, each with its extra: ``dsmc.control`` (``control``) makes the controller a
 continuous-time python-control block; ``dsmc.gym`` (``gym``) registers the paper's study as the
-Gymnasium environment ``dsmc/PendulumTracking-v0`` and drives CartPole-v1.
+Gymnasium environment ``dsmc/PendulumTracking-v0`` and drives CartPole-v1; ``dsmc.mujoco``
+(``mujoco``) drives plants that MuJoCo integrates, with nominal models from MuJoCo's dynamics.
 """
 
 from dsmc.errors import DsmcError, DsmcTypeError
