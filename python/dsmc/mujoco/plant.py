@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
 from dsmc.errors import DsmcError, DsmcTypeError
-from dsmc.mujoco.selection import JointChannels, ModelSource, vector
+from dsmc.mujoco.selection import JointChannels, vector
 
 __all__ = ["Plant"]
 
@@ -28,14 +27,8 @@ class Plant(JointChannels):
     ``limits`` the bounds (gain times ctrlrange, within forcerange).
     """
 
-    def __init__(
-        self,
-        model: ModelSource,
-        joints: Sequence[str | int] | None = None,
-        actuators: Sequence[str | int] | None = None,
-    ) -> None:
-        super().__init__(model, joints, actuators)
-        self._forward_done = False
+    #: Whether ``data`` holds MuJoCo's forward dynamics at the present state and controls.
+    _forward_done = False
 
     @property
     def timestep(self) -> float:
