@@ -141,6 +141,23 @@ def test_save_applies_the_format_and_the_resolution(tmp_path, sine2):
         plotting.save(fig, tmp_path, "control", format="gif")
 
 
+def test_save_takes_a_path_as_savefig_does(tmp_path, sine2):
+    fig = plotting.signal_figure(sine2, "u")
+    pdf = plotting.save(fig, tmp_path / "a" / "b" / "control.pdf")
+    assert pdf == tmp_path / "a" / "b" / "control.pdf" and pdf.read_bytes()[:5] == b"%PDF-"
+    # The suffix names the format over the command line's --format; none given: png, suffix added.
+    svg = plotting.save(fig, str(tmp_path / "control.svg"), args=argparse.Namespace(format="pdf", dpi=50))
+    assert svg.name == "control.svg" and b"<svg" in svg.read_bytes()[:1000]
+    png = plotting.save(fig, tmp_path / "bare", dpi=50)
+    assert png == tmp_path / "bare.png" and png.read_bytes()[16:24] == (320).to_bytes(4, "big") + (180).to_bytes(4, "big")
+    assert plotting.save(fig, tmp_path / "upper.PNG").read_bytes()[1:4] == b"PNG"
+    with pytest.raises(ValueError, match=r"format='pdf' contradicts the path's suffix \.png"):
+        plotting.save(fig, tmp_path / "control.png", format="pdf")
+    with pytest.raises(ValueError, match="format must be one of png, pdf, svg, not 'gif'"):
+        plotting.save(fig, tmp_path / "control.gif")
+    assert not (tmp_path / "control.gif").exists()
+
+
 def test_run_figures_writes_the_figures_of_any_run(tmp_path):
     motor = dsmc.simulate(dsmc.Controller(), Motor(), 1.0, (0.0, 0.0), horizon=0.5, dt=1e-3, check_model=False)
     paths = plotting.run_figures(motor, tmp_path, prefix="motor_", units={"x1": "m", "u": "A"})

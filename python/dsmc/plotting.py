@@ -93,25 +93,37 @@ _REFERENCE = dict(color="C3", linestyle="--", linewidth=1.3)
 
 def save(
     fig: Figure,
-    out_dir: str | Path,
-    stem: str,
+    path: str | Path,
+    stem: str | None = None,
     args: Any = None,
     *,
     format: str | None = None,  # noqa: A002  (the command line's name)
     dpi: int | None = None,
 ) -> Path:
-    """Writes ``fig`` to ``out_dir/stem.FORMAT`` (``out_dir`` created if missing) and returns
-    the path. The format and resolution are ``format``/``dpi`` if given, else ``args.format`` and
-    ``args.dpi`` (the command line's ``--format`` and ``--dpi``), else png at 150 dpi."""
-    fmt = format if format is not None else getattr(args, "format", None) or "png"
+    """Writes ``fig`` and returns the path written; the directory is created if missing.
+
+    As matplotlib's ``savefig``, ``save(fig, "out/control.pdf")`` writes that file, in the
+    format its suffix names (png when it has none, which is then added). With a ``stem``,
+    ``path`` is a directory: ``save(fig, out_dir, stem, args)`` writes ``out_dir/stem.FORMAT``, as
+    the studies do. The format is ``format`` if given, else the path's suffix, else
+    ``args.format`` (the command line's ``--format``), else png; the resolution ``dpi``, else
+    ``args.dpi``, else 150 dpi. Raises ValueError for a format other than png, pdf or svg, and
+    for a ``format=`` that contradicts the path's suffix."""
+    target = Path(path)
+    suffix = target.suffix[1:].lower() if stem is None else ""
+    if format is not None and suffix and format != suffix:
+        raise ValueError(f"format={format!r} contradicts the path's suffix .{suffix} ({target})")
+    fmt = format or suffix or getattr(args, "format", None) or "png"
     resolution = dpi if dpi is not None else getattr(args, "dpi", None) or 150
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, not {fmt!r}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{stem}.{fmt}"
-    fig.savefig(path, format=fmt, dpi=resolution)
-    return path
+    if stem is not None:
+        target = target / f"{stem}.{fmt}"
+    elif not suffix:
+        target = target.with_name(f"{target.name}.{fmt}")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target, format=fmt, dpi=resolution)
+    return target
 
 
 # --- what a run holds -----------------------------------------------------------------------
