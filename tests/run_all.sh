@@ -21,6 +21,13 @@ RUSTDOCFLAGS="-D warnings" cargo doc -p dsmc-core --no-deps
 
 step "dsmc-core as no_std for Cortex-M4F"
 cargo build -p dsmc-core --no-default-features --features libm --target thumbv7em-none-eabihf
+# Without a math backend the build fails with the crate's compile_error! and nothing else.
+if no_backend=$(cargo build -p dsmc-core --no-default-features --target thumbv7em-none-eabihf 2>&1); then
+  echo "dsmc-core built without std or libm" >&2; exit 1
+fi
+if ! grep -q 'dsmc-core needs a math backend' <<<"$no_backend" || ! grep -q 'due to 1 previous error' <<<"$no_backend"; then
+  printf '%s\n' "$no_backend" >&2; echo "more errors than the compile_error! without a math backend" >&2; exit 1
+fi
 
 step "Cortex-M4F firmware under QEMU: the paper's loop in f32 on the chip, checked against f64"
 (cd examples/cortex-m && cargo fmt -- --check && cargo clippy --release --locked -- -D warnings)
