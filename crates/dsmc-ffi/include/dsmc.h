@@ -69,6 +69,21 @@
 #define DSMC_ADAPTATION_ADAPTIVE 2
 
 /**
+ * The major version: a C program built for another major version may not compile or behave alike.
+ */
+#define DSMC_VERSION_MAJOR 0
+
+/**
+ * The minor version (before 1.0, a change that breaks existing code bumps it).
+ */
+#define DSMC_VERSION_MINOR 2
+
+/**
+ * The patch version.
+ */
+#define DSMC_VERSION_PATCH 0
+
+/**
  * What a dsmc function returns: `DSMC_STATUS_OK` (0), or a negative code that names why it
  * refused its input. A function that returns an error has written nothing: the controller, the
  * estimator and every output are exactly as they were. `dsmc_status_name` names a code;

@@ -30,6 +30,7 @@ mod handle;
 mod ops;
 mod status;
 mod types;
+mod version;
 
 pub use api::*;
 pub use handle::{
@@ -41,6 +42,7 @@ pub use types::{
     DSMC_ADAPTATION_ADAPTIVE, DSMC_ADAPTATION_FIXED, DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN,
     dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
 };
+pub use version::{DSMC_VERSION_MAJOR, DSMC_VERSION_MINOR, DSMC_VERSION_PATCH};
 
 /// The two precisions, and the caller-owned structs of each.
 pub(crate) trait Float: dsmc_core::Real {
