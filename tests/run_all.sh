@@ -17,7 +17,6 @@ step "Rust: format, lints, tests"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace
-RUSTDOCFLAGS="-D warnings" cargo doc -p dsmc-core --no-deps
 
 step "dsmc-core as no_std for Cortex-M4F"
 cargo build -p dsmc-core --no-default-features --features libm --target thumbv7em-none-eabihf
@@ -40,20 +39,33 @@ DSMC_REQUIRE_RUST_FIRMWARE=1 bash examples/c/run.sh
 step "benches: each criterion bench once, so they cannot rot (speed is measured, never asserted)"
 cargo test -p dsmc-benches --benches
 
-step "Python: build the abi3 wheel once (maturin from PyPI, crates from crates.io)"
+step "Python: build the abi3 manylinux wheel once (maturin, zig and auditwheel from PyPI, crates from crates.io)"
+# zig links against glibc 2.17's symbols, so the wheel is manylinux2014 (manylinux_2_17): it installs
+# on any x86-64 Linux of the last decade, not only on one whose glibc is as new as this machine's.
 rm -rf dist
 python3 -m venv .venv-build
-.venv-build/bin/python -m pip wheel --quiet --disable-pip-version-check --no-deps -w dist/ .
+.venv-build/bin/python -m pip install --quiet --disable-pip-version-check "maturin>=1.9,<2" ziglang auditwheel
+PATH="$PWD/.venv-build/bin:$PATH" maturin build --release --zig --compatibility manylinux2014 --out dist
+wheel=$(ls dist/dsmc-*.whl)
+audit=$(.venv-build/bin/auditwheel show "$wheel")
+printf '%s\n' "$audit"
+if ! tr -s ' \n' ' ' <<<"$audit" | grep -q 'consistent with the following platform tag: "manylinux_2_17_x86_64"'; then
+  echo "auditwheel does not accept $wheel as manylinux_2_17" >&2; exit 1
+fi
 
 step "Python: install the wheel into a fresh virtualenv with no cargo on PATH, pytest"
 # As on a machine without Rust: cargo's directory off PATH, maturin told never to fetch a
 # toolchain, and pip allowed no source build of dsmc. The marker tells tests/test_wheel.py.
 no_cargo_path=$(printf '%s' "$PATH" | tr ':' '\n' | grep -v -e '/\.cargo/bin' -e '/\.rustup/' | paste -sd: -)
 python3 -m venv --clear .venv
-wheel=$(ls dist/dsmc-*.whl)
 env PATH="$no_cargo_path" MATURIN_NO_INSTALL_RUST=1 sh -c '
   if command -v cargo >/dev/null; then echo "cargo is still on PATH: $(command -v cargo)" >&2; exit 1; fi
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --only-binary dsmc "$1[test,plot]"
   printf "wheel=%s\ncargo=none\n" "$(basename "$1")" > .venv/dsmc-installed-without-cargo
 ' sh "$wheel"
+
+step "API reference: cargo doc (dsmc-core, dsmc-ffi) and pdoc (dsmc), warnings as errors"
+bash docs/build-api.sh .venv/bin/python
+
+step "Python: pytest on the installed wheel"
 DSMC_EXPECT_WHEEL=1 .venv/bin/python -m pytest tests/

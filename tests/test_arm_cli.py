@@ -42,7 +42,7 @@ def test_arm_summary_is_sane(arm_run):
     assert summary["samples"] == 15001 and summary["error_window_start_s"] == 2.0
     # From T + 1 s the errors still carry the adaptation transient (chi^ catches up with Lambda at
     # about 3 and 5 s, see test_arm.py), but they are small against the 0.5 and 0.3 rad swings ...
-    for rms, peak in zip(summary["rms_error_after_T"], summary["max_abs_error_after_T"]):
+    for rms, peak in zip(summary["rms_error_after_T_plus_1s"], summary["max_abs_error_after_T_plus_1s"]):
         assert 0.0 < rms <= peak < 0.05
     # ... and over the final third (t >= 10 s), once adapted, within the 8.3e-3 and 1.8e-2 rad
     # that test_arm.py derives for t >= 8.1 and 5.9 s.
@@ -93,7 +93,7 @@ def test_arm_help_and_invalid_settings(tmp_path):
 def test_a_short_horizon_gives_null_errors(tmp_path):
     cli("arm", "--out", str(tmp_path), "--horizon", "1.5", "--dpi", "40")
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["max_abs_error_after_T"] is None and summary["rms_error_after_T"] is None
+    assert summary["max_abs_error_after_T_plus_1s"] is None and summary["rms_error_after_T_plus_1s"] is None
     assert summary["samples"] == 1501 and summary["max_abs_tau"][0] > 0.0
 
 

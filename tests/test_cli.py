@@ -24,8 +24,8 @@ FIGURES = (
 
 #: The keys of summary.json, as before the study moved to dsmc.studies.paper.
 SUMMARY_KEYS = [
-    "max_abs_error_after_T", "rms_error_after_T", "max_abs_velocity_error_after_T", "error_window_start_s", "max_abs_u",
-    "final_u", "total_variation_u", "final_chi_hat", "s0", "sigma0", "max_abs_s_after_T", "max_abs_sigma_after_T",
+    "max_abs_error_after_T_plus_1s", "rms_error_after_T_plus_1s", "max_abs_velocity_error_after_T_plus_1s", "error_window_start_s", "max_abs_u",
+    "final_u", "total_variation_u", "final_chi_hat", "s0", "sigma0", "max_abs_s_after_T_plus_1s", "max_abs_sigma_after_T_plus_1s",
     "samples", "settings", "fixed_by_the_paper", "integration",
 ]
 
@@ -67,7 +67,7 @@ def test_paper_summary_is_sane(paper_run):
     }
     assert summary["error_window_start_s"] == 2.0 and summary["samples"] == 10001
     # Tracking after T + 1 s: small against the 0.5 rad amplitude (Figs. 2, 3).
-    assert 0.0 < summary["rms_error_after_T"] <= summary["max_abs_error_after_T"] < 0.02
+    assert 0.0 < summary["rms_error_after_T_plus_1s"] <= summary["max_abs_error_after_T_plus_1s"] < 0.02
     # The surface starts at the origin by construction of l(t) (Assumption 1).
     assert summary["s0"] == 0.0 and summary["sigma0"] == 0.0
     # A force of a few newtons moves a 1 kg cart along a 0.5 rad swing (Fig. 4).
@@ -112,7 +112,7 @@ def test_invalid_settings_fail_with_the_core_message(tmp_path):
 def test_a_horizon_shorter_than_the_error_window_gives_null_errors(tmp_path):
     cli("paper", "--out", str(tmp_path), "--horizon", "1.5", "--dpi", "40")
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["max_abs_error_after_T"] is None and summary["rms_error_after_T"] is None
+    assert summary["max_abs_error_after_T_plus_1s"] is None and summary["rms_error_after_T_plus_1s"] is None
     assert summary["samples"] == 1501 and summary["max_abs_u"] > 0.0
 
 
@@ -127,7 +127,7 @@ def test_paper_runs_the_papers_law_exactly():
                            horizon=10.0, dt=1e-3)
     assert sim.controller == direct.controller
     summary = paper.summarize(sim, settings)
-    assert summary["max_abs_error_after_T"] == pytest.approx(4.2e-3, rel=0.01)  # README: 4.2e-3 rad
+    assert summary["max_abs_error_after_T_plus_1s"] == pytest.approx(4.2e-3, rel=0.01)  # README: 4.2e-3 rad
     assert sim.controller.chi_hat_max is None and sim.controller.leakage == 0.0
 
 

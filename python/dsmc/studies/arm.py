@@ -170,8 +170,8 @@ def run(settings: ArmSettings = ArmSettings()) -> MultiSimulation:
 def summarize(sim: MultiSimulation, settings: ArmSettings) -> dict[str, Any]:
     """The numbers to check a run by, per joint (lists in ``ARM_JOINTS`` order), and the settings.
 
-    As for the pendulum, errors "after T" are taken over t >= T + 1 s, in rad; they are None
-    when the horizon ends before T + 1 s. chi^ takes a few seconds to catch up with the arm's
+    As for the pendulum, the ``..._after_T_plus_1s`` values are taken over t >= T + 1 s, in rad;
+    they are None when the horizon ends before T + 1 s. chi^ takes a few seconds to catch up with the arm's
     disturbance, so the errors over the final third of the run, once adapted, are given too.
     Torques are in N m.
     """
@@ -194,9 +194,9 @@ def summarize(sim: MultiSimulation, settings: ArmSettings) -> dict[str, Any]:
     d = arm.disturbance
     return {
         "joints": list(ARM_JOINTS),
-        "max_abs_error_after_T": peak(sim.e[after]),
-        "rms_error_after_T": rms(sim.e[after]),
-        "max_abs_velocity_error_after_T": peak(sim.e_dot[after]),
+        "max_abs_error_after_T_plus_1s": peak(sim.e[after]),
+        "rms_error_after_T_plus_1s": rms(sim.e[after]),
+        "max_abs_velocity_error_after_T_plus_1s": peak(sim.e_dot[after]),
         "error_window_start_s": window_start,
         "max_abs_error_final_third": peak(sim.e[final]),
         "final_third_start_s": final_start,
@@ -206,7 +206,7 @@ def summarize(sim: MultiSimulation, settings: ArmSettings) -> dict[str, Any]:
         "final_chi_hat": [float(v) for v in sim.chi_hat[-1]],
         "s0": [float(v) for v in sim.s[0]],
         "sigma0": [float(v) for v in sim.sigma[0]],
-        "max_abs_sigma_after_T": peak(sim.sigma[after]),
+        "max_abs_sigma_after_T_plus_1s": peak(sim.sigma[after]),
         "samples": len(sim),
         "settings": settings.as_dict(),
         "tau0": initial_torque(settings, arm),
@@ -361,7 +361,7 @@ def main(args: argparse.Namespace) -> list[Path]:
     summary = summarize(sim, settings)
     paths = figures(sim, args.out, args, arm=TwoLinkArm.standard(), terminal_time=settings.terminal_time)
     paths.append(write_json(Path(args.out) / "summary.json", summary))
-    errors = summary["max_abs_error_after_T"]
+    errors = summary["max_abs_error_after_T_plus_1s"]
     error_text = "n/a (horizon < T + 1 s)" if errors is None else ", ".join(f"{e:.3g}" for e in errors) + " rad"
     print(
         f"max |e| for t >= T + 1 s (shoulder, elbow): {error_text}; max |tau|: "

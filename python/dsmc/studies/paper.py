@@ -143,9 +143,9 @@ def run(settings: PaperSettings = PaperSettings()) -> Simulation:
 def summarize(sim: Simulation, settings: PaperSettings) -> dict[str, Any]:
     """The numbers a reader checks against the paper's figures, and the settings behind them.
 
-    Errors "after T" are taken over t >= T + 1 s (the surface reaches the origin at T; the
-    extra second lets the reaching transient settle), in rad for the angle; they are None when
-    the horizon ends before T + 1 s.
+    The ``..._after_T_plus_1s`` values are taken over t >= T + 1 s, as their names say (the
+    surface reaches the origin at T; the extra second lets the reaching transient settle), in rad
+    for the angle; they are None when the horizon ends before T + 1 s.
     """
     window_start = settings.terminal_time + 1.0
     after = sim.t >= window_start - 1e-9 * settings.dt
@@ -161,9 +161,9 @@ def summarize(sim: Simulation, settings: PaperSettings) -> dict[str, Any]:
         return float(np.sqrt(np.mean(values**2))) if values.size else None
 
     return {
-        "max_abs_error_after_T": peak(e_after),
-        "rms_error_after_T": rms(e_after),
-        "max_abs_velocity_error_after_T": peak(e_dot_after),
+        "max_abs_error_after_T_plus_1s": peak(e_after),
+        "rms_error_after_T_plus_1s": rms(e_after),
+        "max_abs_velocity_error_after_T_plus_1s": peak(e_dot_after),
         "error_window_start_s": window_start,
         "max_abs_u": peak(sim.u),
         "final_u": float(sim.u[-1]),
@@ -171,8 +171,8 @@ def summarize(sim: Simulation, settings: PaperSettings) -> dict[str, Any]:
         "final_chi_hat": float(sim.chi_hat[-1]),
         "s0": float(sim.s[0]),
         "sigma0": float(sim.sigma[0]),
-        "max_abs_s_after_T": peak(sim.s[after]),
-        "max_abs_sigma_after_T": peak(sim.sigma[after]),
+        "max_abs_s_after_T_plus_1s": peak(sim.s[after]),
+        "max_abs_sigma_after_T_plus_1s": peak(sim.sigma[after]),
         "samples": len(sim),
         "settings": settings.as_dict(),
         "fixed_by_the_paper": {
@@ -323,7 +323,7 @@ def main(args: argparse.Namespace) -> list[Path]:
     summary = summarize(sim, settings)
     paths = figures(sim, args.out, args, terminal_time=settings.terminal_time)
     paths.append(write_json(Path(args.out) / "summary.json", summary))
-    error = summary["max_abs_error_after_T"]
+    error = summary["max_abs_error_after_T_plus_1s"]
     error_text = "n/a (horizon < T + 1 s)" if error is None else f"{error:.3g} rad"
     print(
         f"max |e| for t >= T + 1 s: {error_text}, max |u|: {summary['max_abs_u']:.3g} N, "
