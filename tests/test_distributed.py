@@ -67,11 +67,11 @@ def test_a_dask_local_cluster_gives_the_local_result_bit_for_bit():
 
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="dask.distributed is not installed")
-def test_the_readme_campaign_runs_on_a_local_cluster(tmp_path):
-    """The README's million-run example as written, on a LocalCluster and 4 x 40 runs."""
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
-    section = readme.split("### A million-run campaign on a Dask cluster\n", 1)[1]
-    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+def test_the_documented_campaign_runs_on_a_local_cluster(tmp_path):
+    """docs/studies.md's million-run example as written, on a LocalCluster and 4 x 40 runs."""
+    studies = (Path(__file__).resolve().parent.parent / "docs" / "studies.md").read_text()
+    section = studies.split("### A million-run campaign on a Dask cluster\n", 1)[1]
+    code = re.findall(r"```py\n(.*?)```", section, flags=re.S)[0]
     small = {
         'Client("tcp://scheduler:8786")': "Client(LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None))",
         "runs=250_000": "runs=40",

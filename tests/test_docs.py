@@ -2,7 +2,8 @@
 
 The blocks of one file run in order, as one script, in a fresh interpreter (sys.executable): a
 later block may use what an earlier one defined, as a reader pasting them into one session
-would. Blocks not meant to run carry another tag (```text, ```sh, ```c).
+would. Blocks not meant to run carry another tag (```text, ```sh, ```c, or ```py for Python that
+needs more than the test extras give, as a cluster: tests/test_distributed.py runs that one).
 """
 
 from __future__ import annotations
@@ -70,6 +71,16 @@ def test_dc_motor_example_tracks_through_the_load_step():
     assert math.isfinite(max_e) and 0.0 < max_e <= 1e-2, out
     # The model check printed by the example agrees on every partial.
     assert "all partials agree" in out, out
+
+
+def test_dc_motor_example_quotes_its_tv_after_T():
+    """The guide's TV(u) after T is the one its example prints (summed over t >= T, which
+    metrics(after=) does not window), not the whole run's."""
+    out = run_doc(REPO / "docs" / "tuning.md")
+    printed = re.findall(r"^TV\(u\) after T: (\S+) A,", out, flags=re.M)
+    assert len(printed) == 1, out
+    text = " ".join((REPO / "docs" / "tuning.md").read_text().split())
+    assert f"The total variation of u after T is {printed[0]} A over 3.5 s" in text
 
 
 def test_tuning_guide_quotes_what_tune_prints():

@@ -24,7 +24,17 @@ def test_readme_python_example_runs():
 
 def test_readme_main_job_command_is_the_cli():
     readme = (REPO / "README.md").read_text()
-    assert 'pip install ".[plot]" && .venv/bin/python -m dsmc paper --out figures' in readme
+    # -v: pip shows cargo's progress through the build instead of minutes of silence.
+    first = re.search(r"```sh\n(.*?)```", readme, flags=re.S).group(1)
+    assert first == 'python3 -m venv .venv && .venv/bin/pip install -v ".[plot]" && .venv/bin/python -m dsmc paper --out figures\n'
+    assert "about 5 minutes" in readme.split(first + "```", 1)[1].split("```", 1)[0]  # and says how long it takes
+
+
+def test_readme_is_a_newcomers_page():
+    """At most 10 KB (the measured figures live in docs/, beside their commands), standing alone."""
+    readme = (REPO / "README.md").read_bytes()
+    assert len(readme) <= 10 * 1024, len(readme)
+    assert b"../shared" not in readme and b"shared/paper" not in readme
 
 
 def test_readme_own_plant_example_tracks_through_its_load_step():

@@ -1256,7 +1256,7 @@ class Metrics:
         """max |u|."""
     @property
     def total_variation_u(self) -> float:
-        """Sum of |u[k+1] - u[k]|."""
+        """Sum of |u[k+1] - u[k]| over the whole run (``after`` does not window it)."""
     @property
     def high_frequency_energy_u(self) -> float:
         """Integral of u_hp^2 dt, u high-passed at cutoff_hz."""
@@ -1275,7 +1275,9 @@ def metrics(
     cutoff_hz: float | None = None,
 ) -> Metrics:
     """The metrics of a finished run from its samples t, e, u (1-D, one length, a constant step):
-    after defaults to 0 s, band to 0.01, cutoff_hz to 5 Hz, which must lie below 1 / (2 dt)."""
+    after defaults to 0 s, band to 0.01, cutoff_hz to 5 Hz, which must lie below 1 / (2 dt).
+    ``after`` windows only ``rms_after`` and ``max_after``; every other metric is the whole run's
+    (for TV(u) over a window, pass that window's samples)."""
 
 def sweep_local(
     controllers: Sequence[Controller | Smc | SuperTwisting | Pid],
