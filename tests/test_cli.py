@@ -127,7 +127,7 @@ def test_paper_runs_the_papers_law_exactly():
                            horizon=10.0, dt=1e-3)
     assert sim.controller == direct.controller
     summary = paper.summarize(sim, settings)
-    assert summary["max_abs_error_after_T_plus_1s"] == pytest.approx(4.2e-3, rel=0.01)  # README: 4.2e-3 rad
+    assert summary["max_abs_error_after_T_plus_1s"] == pytest.approx(4.2e-3, rel=0.01)  # docs/studies.md: 4.2e-3 rad
     assert sim.controller.chi_hat_max is None and sim.controller.leakage == 0.0
 
 
