@@ -2,8 +2,8 @@
 # Builds the API reference from the doc comments and docstrings, failing on any warning:
 #   target/doc/dsmc_core/index.html, target/doc/dsmc_ffi/index.html  (cargo doc, -D warnings)
 #   target/api/python/index.html                                      (pdoc, python -W error)
-# Usage: bash docs/build-api.sh [PYTHON]   (default .venv/bin/python: dsmc and pdoc installed
-# there, e.g. pip install ".[test]"). Every public module of dsmc is documented, found in the
+# Usage: bash docs/build-api.sh [PYTHON]   (default .venv/bin/python, with dsmc and pdoc installed:
+# pip install pdoc, or the test extra). Every public module of dsmc is documented, found in the
 # installed package, so a new module needs no edit here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
