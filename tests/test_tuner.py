@@ -260,6 +260,23 @@ def test_a_request_for_another_host_name_is_refused(tuner):
     assert tuner.request("/api/settings", headers={"Host": "localhost"})[0] == 200
 
 
+def test_a_request_from_a_page_of_another_site_is_refused(tuner):
+    """A page elsewhere can make the user's browser send loopback requests (a form's POST, an
+    image's GET) with a loopback Host: the browser's Origin and Sec-Fetch-Site give it away."""
+    host = tuner.url.split("//", 1)[1].rstrip("/")
+    for headers in ({"Origin": "http://attacker.example"}, {"Origin": "null"},
+                    {"Origin": f"http://{host}.attacker.example"}, {"Sec-Fetch-Site": "cross-site"},
+                    {"Sec-Fetch-Site": "same-site"}):
+        status, body = tuner.request("/api/tune/start?budget=5000", method="POST", headers=headers)
+        assert status == 403 and b"another site" in body, (headers, status, body)
+        assert tuner.request("/api/run?points=100", headers=headers)[0] == 403, headers
+    assert tuner.json("/api/tune") == (200, {"state": "idle"})  # no tune was started
+    # the page's own requests, and an address typed into the browser
+    for headers in ({"Origin": f"http://{host}", "Sec-Fetch-Site": "same-origin"}, {"Sec-Fetch-Site": "none"}):
+        assert tuner.request("/api/settings", headers=headers)[0] == 200, headers
+        assert tuner.request("/api/tune/stop", method="POST", headers=headers)[0] == 200, headers
+
+
 def test_the_page_and_its_assets_are_served_from_the_package(tuner):
     status, page = tuner.request("/")
     assert status == 200 and b"/static/tuner.js" in page and b"http" not in page.replace(b"http-equiv", b"")

@@ -16,7 +16,9 @@ Routes (settings are query parameters, ``name=value``, as in ``/api/run``):
 A bad value is a 400 with JSON ``{"error": message, "setting": name}``. Only loopback clients are
 served unless the server was asked to allow others (``allow_remote``): others are refused before
 their request is read, and a request whose Host header is not the loopback's is refused too (a
-page elsewhere cannot reach the tuner through DNS rebinding).
+page elsewhere cannot reach the tuner through DNS rebinding). In every case a request a page of
+another origin sends (its ``Origin`` or ``Sec-Fetch-Site`` says so) is refused: the page of
+another site cannot start a tune or run simulations through the user's browser.
 """
 
 from __future__ import annotations
@@ -63,6 +65,17 @@ def _loopback_host_header(value: str | None) -> bool:
         return False
     host = value.rsplit(":", 1)[0] if not value.startswith("[") else value[1:].split("]", 1)[0]
     return host == "localhost" or is_loopback(host)
+
+
+def _same_origin(headers: Any) -> bool:
+    """False for a request a page of another origin made: an ``Origin`` header that is not
+    http:// and the request's own Host, or a browser's ``Sec-Fetch-Site`` other than same-origin
+    or none (an address typed or a bookmark). The Host check alone lets any site's page send the
+    loopback requests (a form's POST starts a tune, an image's GET runs a simulation)."""
+    origin = headers.get("Origin")
+    if origin is not None and origin != f"http://{headers.get('Host', '')}":
+        return False
+    return headers.get("Sec-Fetch-Site", "none") in ("same-origin", "none")
 
 
 def _json_ready(value: Any) -> Any:
@@ -167,6 +180,9 @@ class Handler(BaseHTTPRequestHandler):
     def _route(self, method: str) -> None:
         if not self.server.allow_remote and not _loopback_host_header(self.headers.get("Host")):
             self._error(HTTPStatus.FORBIDDEN, "the tuner answers requests addressed to the loopback only")
+            return
+        if not _same_origin(self.headers):
+            self._error(HTTPStatus.FORBIDDEN, "the tuner answers its own page only, not a page of another site")
             return
         parts = urlsplit(self.path)
         try:
