@@ -277,6 +277,21 @@ def test_a_request_from_a_page_of_another_site_is_refused(tuner):
         assert tuner.request("/api/tune/stop", method="POST", headers=headers)[0] == 200, headers
 
 
+def test_a_failure_of_the_tuner_is_a_500_that_says_so(tuner, monkeypatch, capsys):
+    """A defect (here a stand-in raising KeyError) is answered, not a connection dropped."""
+    from dsmc.tuner import server
+
+    def broken(study, query):
+        raise KeyError("a defect")
+
+    monkeypatch.setattr(server, "run_query", broken)
+    status, answer = tuner.json("/api/run")
+    assert status == 500 and answer == {"error": "the tuner failed: KeyError: 'a defect'", "setting": None}
+    assert "KeyError: 'a defect'" in capsys.readouterr().err  # the traceback, for the bug report
+    monkeypatch.undo()
+    assert tuner.json("/api/run?points=100")[0] == 200
+
+
 def test_the_page_and_its_assets_are_served_from_the_package(tuner):
     status, page = tuner.request("/")
     assert status == 200 and b"/static/tuner.js" in page and b"http" not in page.replace(b"http-equiv", b"")
@@ -545,6 +560,36 @@ def test_a_plant_from_a_python_file(tmp_path):
                         ("arm", "two channels")):
         with pytest.raises(dsmc.DsmcError, match=words):
             plants.resolve(spec)
+
+
+RAISING_PLANT = '''
+import dsmc
+
+
+class Table:
+    """A plant whose data ends at t = 0.5 s: its acceleration raises IndexError after."""
+
+    def model(self, t, x):
+        return dsmc.Model(f=-x[1], b=1.0, df_dx2=-1.0)
+
+    def acceleration(self, t, x, u):
+        return [-x[1] + u][int(t > 0.5)]
+'''
+
+
+def test_a_plant_from_a_file_that_raises_is_a_400_saying_so(tmp_path):
+    path = tmp_path / "table.py"
+    path.write_text(RAISING_PLANT)
+    server = Tuner(plants.resolve(f"{path}:Table"))
+    try:
+        for query in ("", "?disturbance=2"):  # the plant itself, and scaled by the tuner
+            status, answer = server.json(f"/api/run{query}")
+            assert status == 400 and answer["setting"] is None, answer
+            raised = "IndexError: list index out of range"
+            assert answer["error"] == f"the run failed: the plant {path}:Table raised {raised}", answer
+        assert server.json("/api/run?horizon=0.4")[0] == 200  # still up; the table's own span runs
+    finally:
+        server.close()
 
 
 def test_the_python_export_of_a_plant_from_a_file_runs_from_any_folder(tmp_path):

@@ -18,7 +18,8 @@ served unless the server was asked to allow others (``allow_remote``): others ar
 their request is read, and a request whose Host header is not the loopback's is refused too (a
 page elsewhere cannot reach the tuner through DNS rebinding). In every case a request a page of
 another origin sends (its ``Origin`` or ``Sec-Fetch-Site`` says so) is refused: the page of
-another site cannot start a tune or run simulations through the user's browser.
+another site cannot start a tune or run simulations through the user's browser. A failure of the
+tuner itself is a 500 with the same JSON, never a dropped connection.
 """
 
 from __future__ import annotations
@@ -26,7 +27,9 @@ from __future__ import annotations
 import ipaddress
 import json
 import math
+import sys
 import threading
+import traceback
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -215,6 +218,9 @@ class Handler(BaseHTTPRequestHandler):
         except (DsmcError, ValueError, ArithmeticError) as error:
             # The core refused the run, or it failed (diverged, a singular input gain, the user's plant).
             self._error(HTTPStatus.BAD_REQUEST, f"the run failed: {error}")
+        except Exception as error:  # noqa: BLE001 - a defect of the tuner: an answer, not a dropped connection
+            print(f"dsmc tuner: {method} {parts.path}:\n{traceback.format_exc()}", file=sys.stderr, flush=True)
+            self._error(HTTPStatus.INTERNAL_SERVER_ERROR, f"the tuner failed: {type(error).__name__}: {error}")
 
     def _static(self, name: str) -> None:
         folder = resources.files("dsmc.tuner") / "static"
