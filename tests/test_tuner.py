@@ -277,6 +277,24 @@ def test_a_request_from_a_page_of_another_site_is_refused(tuner):
         assert tuner.request("/api/tune/stop", method="POST", headers=headers)[0] == 200, headers
 
 
+def test_a_client_that_sends_nothing_is_let_go(monkeypatch):
+    """A connection that never completes its request does not hold its thread for ever."""
+    from dsmc.tuner.server import Handler
+
+    assert Handler.timeout is not None and 0 < Handler.timeout <= 60  # the default lets go too
+    monkeypatch.setattr(Handler, "timeout", 0.3)  # (here sooner)
+    server = Tuner(plants.resolve("paper"))
+    try:
+        with socket.create_connection(("127.0.0.1", server.server.server_port), timeout=10) as idle:
+            idle.sendall(b"GET /api/run HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # and never the blank line
+            started = time.monotonic()
+            assert idle.recv(1024) == b""  # closed by the server
+            assert time.monotonic() - started < 5.0
+        assert server.json("/api/run?points=100")[0] == 200
+    finally:
+        server.close()
+
+
 def test_a_failure_of_the_tuner_is_a_500_that_says_so(tuner, monkeypatch, capsys):
     """A defect (here a stand-in raising KeyError) is answered, not a connection dropped."""
     from dsmc.tuner import server

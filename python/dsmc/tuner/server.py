@@ -126,6 +126,10 @@ class Handler(BaseHTTPRequestHandler):
 
     server: TunerServer
     protocol_version = "HTTP/1.1"
+    #: Seconds a connection may wait for a client's next bytes: one thread serves each connection,
+    #: so a client that opens many and sends nothing (or a request a byte at a time) would hold
+    #: threads without end. The page's keep-alive connections idle longer are reopened by the browser.
+    timeout = 30.0
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - the base class's name
         """Quiet: a slider sends many requests."""
