@@ -269,6 +269,8 @@ def test_bad_selections_are_refused():
     )
     with pytest.raises(dsmc.DsmcError, match="bias force"):
         dm.Model(servo)
+    with pytest.raises(dsmc.DsmcTypeError, match=r"not the string 'elbow': \['elbow'\]"):
+        dm.Model(arm, joints="elbow", actuators=["elbow"])  # not the joints 'e', 'l', 'b', ...
 
 
 def test_a_subset_of_joints():
@@ -335,6 +337,19 @@ def test_simulate_refuses_bad_settings():
         dm.simulate(ct, plant, model, [0.0], [0.0, 0.0], horizon=1.0, dt=1e-3)
     with pytest.raises(dsmc.DsmcError, match="poles"):
         dm.ComputedTorque((-1.0, 2.0))
+    for poles in ("ab", None, (-1.0 + 1j, -1.0 - 1j), (-1.0, "x")):  # each a DsmcError, not float()'s
+        with pytest.raises(dsmc.DsmcError, match="poles must be two finite numbers"):
+            dm.ComputedTorque(poles)
+    with pytest.raises(dsmc.DsmcError, match="output_limit"):
+        dm.ComputedTorque((-1.0, -2.0), output_limit="x")
+    for period in (math.nan, math.inf, -math.inf):
+        with pytest.raises(dsmc.DsmcError, match="whole number of MuJoCo's timestep"):
+            plant.substeps(period)
+    plant.reset([0.3, 0.4])
+    before = plant.state
+    with pytest.raises(dsmc.DsmcError, match="more than this machine can record"):
+        dm.simulate(ct, plant, model, [0.0, 0.0], [0.0, 0.0], horizon=1e15, dt=1e-3)
+    assert np.array_equal(plant.state, before)  # refused before the plant was reset
     with pytest.raises(dsmc.DsmcTypeError, match="control period"):
         plant.substeps(None)
     with pytest.raises(dsmc.DsmcError, match="mass must be"):

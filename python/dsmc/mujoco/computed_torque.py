@@ -36,13 +36,19 @@ class ComputedTorque:
     """
 
     def __init__(self, poles: Sequence[float], output_limit: float | Sequence[float] | None = None) -> None:
-        p = [float(v) for v in poles]
+        try:
+            p = [float(v) for v in poles]
+        except (TypeError, ValueError):
+            raise DsmcError(f"poles must be two finite numbers < 0, not {poles!r}") from None
         if len(p) != 2 or not all(math.isfinite(v) and v < 0 for v in p):
-            raise DsmcError(f"poles must be two finite numbers < 0, not {list(poles)!r}")
+            raise DsmcError(f"poles must be two finite numbers < 0, not {poles!r}")
         self.poles = (p[0], p[1])
         self.kp = p[0] * p[1]
         self.kd = -(p[0] + p[1])
-        limit = None if output_limit is None else np.asarray(output_limit, dtype=np.float64)
+        try:
+            limit = None if output_limit is None else np.asarray(output_limit, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise DsmcError(f"output_limit must be finite numbers > 0, not {output_limit!r}") from None
         if limit is not None and not (np.all(limit > 0) and np.all(np.isfinite(limit))):
             raise DsmcError(f"output_limit must be finite and > 0, not {output_limit!r}")
         self.output_limit = limit

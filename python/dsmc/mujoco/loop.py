@@ -114,13 +114,16 @@ def simulate(
         raise DsmcError(f"the model has {model.channels} channels, the plant {plant.channels}")
     plant.substeps(dt)  # checks dt
     n, samples = plant.channels, int(math.floor(horizon / dt + 1e-9)) + 1
+    try:  # the records, 40 N + 8 bytes a sample
+        out = {name: np.empty((samples, n)) for name in ("q", "qd", "u", "applied", "reference")}
+        t = dt * np.arange(samples)
+    except (ValueError, MemoryError):
+        raise DsmcError(f"horizon / dt = {samples - 1} samples: more than this machine can record") from None
     plant.reset(q0, qd0)
     controller = copy.deepcopy(controller)
     held = getattr(controller, "u", None)  # dsmc's u(0); a controller without one starts at 0
     if held is not None:
         plant.hold(held)
-    out = {name: np.empty((samples, n)) for name in ("q", "qd", "u", "applied", "reference")}
-    t = dt * np.arange(samples)
     for k in range(samples):
         x = plant.state
         r = reference_values(reference, float(t[k]), n)

@@ -97,8 +97,8 @@ class Plant(JointChannels):
         if isinstance(duration, bool) or not isinstance(duration, (int, float)):
             raise DsmcTypeError(f"the control period must be a number of seconds, not {duration!r}")
         steps = duration / self.timestep
-        count = round(steps)
-        if not math.isfinite(steps) or count < 1 or abs(steps - count) > 1e-9 * max(1.0, steps):
+        count = round(steps) if math.isfinite(steps) else 0  # round() refuses NaN and infinities
+        if count < 1 or abs(steps - count) > 1e-9 * max(1.0, steps):
             raise DsmcError(
                 f"the control period {duration!r} s must be a whole number of MuJoCo's timestep "
                 f"{self.timestep!r} s"

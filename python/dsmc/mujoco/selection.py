@@ -101,6 +101,9 @@ def select(
     """The channels: ``joints`` (names or ids of hinge or slide joints; default every joint of
     the model, which must then all be hinges or slides) and ``actuators`` (names or ids; default
     every actuator), as many of each, 1 to 3. DsmcError for anything else."""
+    for kind, given in (("joints", joints), ("actuators", actuators)):
+        if isinstance(given, (str, bytes)):  # a name is a sequence of letters: not what was meant
+            raise DsmcTypeError(f"{kind} must be a sequence of names or ids, not the string {given!r}: [{given!r}]")
     joint_ids = list(range(model.njnt)) if joints is None else _ids(model, "joint", list(joints), model.njnt)
     actuator_ids = list(range(model.nu)) if actuators is None else _ids(model, "actuator", list(actuators), model.nu)
     for j in joint_ids:
