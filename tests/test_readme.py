@@ -54,3 +54,11 @@ def test_readme_links_resolve():
     assert links
     for link in links:
         assert (REPO / link).exists(), link
+
+
+def test_readme_links_every_guide_in_docs():
+    """A newcomer finds each guide from the README (the tuner's and MuJoCo's once were not)."""
+    readme = (REPO / "README.md").read_text()
+    linked = set(re.findall(r"\]\((docs/[^)#]+\.md)", readme))
+    guides = {f"docs/{p.name}" for p in (REPO / "docs").glob("*.md")}
+    assert guides <= linked, sorted(guides - linked)
