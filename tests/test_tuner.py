@@ -43,8 +43,8 @@ def paper_study_sim() -> dsmc.Simulation:
 class Tuner:
     """A tuner server in a thread of this process, and requests to it."""
 
-    def __init__(self, study: plants.Study) -> None:
-        self.server = TunerServer(study, "127.0.0.1", 0)
+    def __init__(self, study: plants.Study, host: str = "127.0.0.1") -> None:
+        self.server = TunerServer(study, host, 0)
         self.thread = threading.Thread(target=self.server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
         self.thread.start()
         self.url = self.server.url
@@ -252,6 +252,20 @@ def test_only_loopback_clients_are_served():
         assert server.verify_request(None, ("192.168.1.5", 5000))
     finally:
         server.server_close()
+
+
+def test_the_ipv6_loopback_is_served():
+    """--host ::1 listens on IPv6 (it was 'Address family for hostname not supported')."""
+    try:
+        server = Tuner(plants.resolve("paper"), host="::1")
+    except OSError as error:  # a machine without IPv6
+        pytest.skip(f"no IPv6 loopback here: {error}")
+    try:
+        assert server.url == f"http://[::1]:{server.server.server_port}/" and not server.server.allow_remote
+        status, answer = server.json("/api/run?points=100")
+        assert status == 200 and answer["samples"] == 10001
+    finally:
+        server.close()
 
 
 def test_a_request_for_another_host_name_is_refused(tuner):

@@ -27,6 +27,7 @@ from __future__ import annotations
 import ipaddress
 import json
 import math
+import socket
 import sys
 import threading
 import traceback
@@ -101,6 +102,8 @@ class TunerServer(ThreadingHTTPServer):
         self.allow_remote = allow_remote
         self.tune_job: TuneJob | None = None
         self.tune_lock = threading.Lock()
+        if ":" in host:  # an IPv6 address such as ::1 (the base class binds IPv4 only)
+            self.address_family = socket.AF_INET6
         super().__init__((host, port), Handler)
 
     @property
