@@ -96,6 +96,21 @@ def test_damping_enters_f_as_minus_m_inverse_d_qdot():
         assert np.max(np.abs(b - expected.b)) <= b_tol
 
 
+def test_f_and_b_are_the_callers_to_change():
+    """f_and_b caches its last points: an answer changed in place must not change the next one."""
+    model = dm.Model(dm.arm())
+    q, qd = [0.3, -0.4], [0.5, 0.1]
+    f, b = model.f_and_b(q, qd)
+    expected = f.copy(), b.copy()
+    f += 1.0
+    b[:] = 0.0
+    for _ in range(2):  # the point cached, asked again
+        again = model.f_and_b(q, qd)
+        assert np.array_equal(again[0], expected[0]) and np.array_equal(again[1], expected[1])
+        again[0][:] = np.nan
+    assert np.array_equal(model.model(0.0, [q, qd]).f, expected[0])
+
+
 def test_nominal_model_scales_with_mass():
     """Every mass and inertia times 1.25: M times 1.25, gravity and Coriolis torques too, so f is
     unchanged and B = M^-1 is divided by 1.25."""

@@ -68,7 +68,8 @@ class Model(JointChannels):
         )
 
     def f_and_b(self, q: npt.ArrayLike, qd: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """f (N,) and B (N, N) at joint positions q and rates qd (see the class docs). Cost: one
+        """f (N,) and B (N, N) at joint positions q and rates qd (see the class docs), new arrays
+        the caller may change. Cost: one
         position and one velocity stage of MuJoCo and one solve with M for N + 1 right-hand
         sides (none when (q, qd) was among the last 4 N + 3 points). DsmcError unless q and qd
         are N finite numbers each."""
@@ -77,7 +78,7 @@ class Model(JointChannels):
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)
-            return hit
+            return hit[0].copy(), hit[1].copy()  # the caller's to change; the cache keeps its own
         m, d, s = self.mjmodel, self.data, self.selection
         d.qpos[s.qpos] = q
         d.qvel[s.dof] = qd
@@ -91,7 +92,7 @@ class Model(JointChannels):
         self._cache[key] = result
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
-        return result
+        return result[0].copy(), result[1].copy()
 
     def model(self, t: float, x: npt.ArrayLike):  # -> the N-channel model of dsmc
         """f, B and their partials at state x = (q, q') (shape (2, N)), as the N-channel model
