@@ -526,6 +526,8 @@ def test_tune_runs_in_the_background_and_returns_a_better_setting(tuner):
     assert tuner.json("/api/tune/start?budget=24", method="POST")[0] == 409  # one at a time
     job = _wait(tuner, 240)
     assert job["state"] == "done" and job["done"] == 24, job
+    time.sleep(0.2)
+    assert tuner.json("/api/tune")[1]["seconds"] == job["seconds"]  # the time it took, not since it started
     result = job["result"]
     assert result["cost"] <= result["start_cost"] and result["values"]["horizon"] == 4.0
     study = plants.resolve("paper")

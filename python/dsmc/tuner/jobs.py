@@ -61,6 +61,7 @@ class TuneJob:
         self.done, self.best_cost = 0, None
         self.state, self.error, self.result = "running", None, None
         self.started = time.monotonic()
+        self.ended: float | None = None  # when the search ended: its seconds stop there
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="dsmc-tuner-tune", daemon=True)
 
@@ -101,12 +102,14 @@ class TuneJob:
             values.update({k: spec.values[k] for k in _RUN_SETTINGS})
             self.result = {"values": values, "report": result.report(), "cost": result.cost,
                            "start_cost": result.start.cost, "evaluations": result.evaluations}
-            self.state = "stopped" if self._stop.is_set() else "done"
+            state = "stopped" if self._stop.is_set() else "done"
         except Exception as error:  # the thread's end: anything it raises is the page's to show
-            self.error, self.state = f"{type(error).__name__}: {error}", "failed"
+            self.error, state = f"{type(error).__name__}: {error}", "failed"
+        self.ended = time.monotonic()  # before the state, so that an ended state has its seconds
+        self.state = state
 
     def status(self) -> dict[str, Any]:
-        """state ("running", "done", "stopped", "failed"), done / budget, best cost, seconds, and
-        the result (best settings, report) or the error."""
+        """state ("running", "done", "stopped", "failed"), done / budget, best cost, the seconds
+        it ran (so far, or until it ended), and the result (best settings, report) or the error."""
         return {"state": self.state, "done": self.done, "budget": self.budget, "best_cost": self.best_cost,
-                "seconds": time.monotonic() - self.started, "result": self.result, "error": self.error}
+                "seconds": (self.ended or time.monotonic()) - self.started, "result": self.result, "error": self.error}
