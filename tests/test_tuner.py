@@ -104,6 +104,21 @@ def test_run_without_parameters_is_the_papers_study(tuner):
     assert answer["metrics"]["share_at_limit"] == 0.0 and answer["output_limit"] is None
 
 
+def test_the_page_says_over_which_samples_each_metric_counts(tuner):
+    """TV(u) is the whole run's (metrics(after=) windows only RMS and max |e|): the page and the
+    guide once called it 'TV(u) after T', the slip issue 25 fixed in docs/tuning.md."""
+    status, answer = tuner.json("/api/run?terminal_time=0.5")
+    assert status == 200
+    t, u = np.asarray(answer["t"]), np.asarray(answer["u"])
+    assert math.isclose(answer["metrics"]["total_variation_u"], np.sum(np.abs(np.diff(u))), rel_tol=1e-12)
+    after = np.sum(np.abs(np.diff(u[t >= 0.5])))
+    assert answer["metrics"]["total_variation_u"] > 1.5 * after  # so the window matters here
+    js = (resources.files("dsmc.tuner") / "static" / "tuner.js").read_text()
+    assert '["TV(u) over the run", "total_variation_u"' in js and "TV(u) after" not in js
+    guide = (REPO / "docs" / "tuner.md").read_text()
+    assert "total variation of u after" not in guide and "over the whole run the total variation of u" in guide
+
+
 def test_points_reduce_the_plot_not_the_metrics(tuner):
     _, full = tuner.json("/api/run?output_limit=5")
     _, reduced = tuner.json("/api/run?output_limit=5&points=2000")

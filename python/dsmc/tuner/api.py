@@ -28,8 +28,9 @@ _RECORD = ["t", "x", "u", "e", "sigma", "chi_hat", "saturated", "reference"]
 
 
 def metrics_of(t: np.ndarray, e: np.ndarray, u: np.ndarray, saturated: np.ndarray, after: float) -> dict[str, Any]:
-    """max |e| and RMS e after ``after`` (the terminal time), TV(u) after it, the share of samples
-    at the output limit, and the rest of ``dsmc.metrics``."""
+    """max |e| and RMS e after ``after`` (the terminal time), TV(u) and the rest of
+    ``dsmc.metrics`` over the whole run (``after`` windows only the two errors), and the share of
+    samples at the output limit."""
     m = metrics(t, e, u, after=after).as_dict()
     m["share_at_limit"] = float(np.mean(saturated)) if len(saturated) else 0.0
     m["after"] = after

@@ -200,7 +200,7 @@ function metricRows() {
   return [
     ["max |e| after T", "max_after", x],
     ["RMS e after T", "rms_after", x],
-    ["TV(u) after T", "total_variation_u", u],
+    ["TV(u) over the run", "total_variation_u", u],
     ["share at the output limit", "share_at_limit", "%"],
     ["max |u|", "max_abs_u", u],
     ["settling time (|e| ≤ 0.01)", "settling_time", "s"],
