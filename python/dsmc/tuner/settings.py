@@ -314,8 +314,8 @@ def build(study: Study, values: Mapping[str, Any]) -> Run:
             "or a shorter horizon)",
         )
     counts, noise_std = everything["counts"], everything["noise"]
-    if not (math.isfinite(counts) and counts >= 0.0 and counts == int(counts) and counts <= 2**32):
-        raise SettingError("counts", f"must be a whole number in [0, 2^32], not {counts}")
+    if not (math.isfinite(counts) and counts >= 0.0 and counts == int(counts) and counts < 2**32):
+        raise SettingError("counts", f"must be a whole number in [0, 2^32 - 1], not {counts}")
     noise = None
     if noise_std != 0.0 or counts:
         noise = _core("noise", lambda: MeasurementNoise(x1=noise_std, counts=int(counts) if counts else None))
