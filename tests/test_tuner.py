@@ -154,7 +154,7 @@ BAD = [
     ("terminal_time", "0"), ("terminal_time", "abc"), ("phi", "-1"), ("psi", "nan"), ("chi_hat_max", "-5"),
     ("leakage", "-1"), ("error_pole", "3"), ("sigma_wn", "0"), ("sigma_zeta", "-1"), ("eta", "1.5"),
     ("kappa", "-1"), ("kd", "0"), ("g2", "inf"), ("reaching_rate", "-2"), ("output_limit", "0"),
-    ("dt", "1e-9"), ("dt", "0"), ("horizon", "-1"), ("noise", "-1"), ("counts", "2.5"), ("counts", "4294967296"), ("disturbance", "-1"),
+    ("dt", "1e-9"), ("dt", "0"), ("horizon", "-1"), ("horizon", "1e12"), ("noise", "-1"), ("counts", "2.5"), ("counts", "4294967296"), ("disturbance", "-1"),
     ("switching", "bang-bang"), ("adaptation", "magic"), ("sensors", "lidar"), ("acceleration", "guessed"),
     ("points", "7"), ("no_such_setting", "1"),
 ]

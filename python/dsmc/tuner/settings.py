@@ -309,9 +309,10 @@ def build(study: Study, values: Mapping[str, Any]) -> Run:
         if not (math.isfinite(value) and value > 0.0):
             raise SettingError(name, f"must be a finite number > 0, not {value}")
     if horizon / dt > MAX_SAMPLES:
+        changed = "horizon" if "horizon" in values and "dt" not in values else "dt"  # the one the user moved
         raise SettingError(
-            "dt", f"horizon / dt = {horizon / dt:.4g} samples; the tuner runs at most {MAX_SAMPLES} (a longer dt "
-            "or a shorter horizon)",
+            changed, f"horizon / dt = {horizon / dt:.4g} samples; the tuner runs at most {MAX_SAMPLES} (a longer "
+            "dt or a shorter horizon)",
         )
     counts, noise_std = everything["counts"], everything["noise"]
     if not (math.isfinite(counts) and counts >= 0.0 and counts == int(counts) and counts < 2**32):
