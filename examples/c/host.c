@@ -21,7 +21,9 @@
 
 #include "reference_f32.h"
 #include "reference_f64.h"
+#include "design_f64.h"
 #include "common.h"
+#include "design.inc"
 
 static int check_trajectory_f64(void) {
   double tolerance[3];
@@ -137,6 +139,7 @@ int main(void) {
   trajectories &= check_trajectory_f32();
   CHECK(trajectories, "the trajectories");
   check_names();
+  check_design();
   check_bad_input_f64();
   check_bad_input_f32();
   check_api_f64();

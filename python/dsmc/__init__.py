@@ -78,6 +78,9 @@ from dsmc.estimators import Differentiator, Estimator, FilteredDifference, Obser
 # of a hand-written model against finite differences.
 from dsmc.modeling import check_model, model_from, model_from_multi
 
+# The whole controller sized for a plant from its model, the sample time and the actuator (issue 20).
+from dsmc.design import Design, design
+
 __all__ = [
     "Controller",
     "ControllerState",
@@ -114,3 +117,5 @@ __all__ += ["RobustCost", "Space", "TuneResult", "tune"]
 __all__ += ["Differentiator", "Estimator", "FilteredDifference", "Observer"]
 
 __all__ += ["check_model", "model_from", "model_from_multi"]
+
+__all__ += ["Design", "design"]

@@ -548,6 +548,10 @@ class Simulation:
     def saturated(self) -> npt.NDArray[np.bool_] | None:
         """True where the output limit held u."""
     @property
+    def saturated_share(self) -> float | None:
+        """The share of the samples after the first second at which the output limit held u (every
+        sample, whatever record_every); None for a run of a second or less. Over 5 %, simulate warns."""
+    @property
     def reference(self) -> _F64 | None:
         """The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4)."""
     @property
@@ -1302,6 +1306,22 @@ def sweep_local(
     """The engine of dsmc.sweep: every controller on every plant in this process, the metrics as
     (controllers, plants) arrays with completed and errors; plant j draws its noise from
     seed + seed_offset + j."""
+
+def _design(
+    points: _Vector,
+    times: _Vector,
+    x0: _Vector,
+    start_model: _Vector,
+    *,
+    dt: float,
+    output_limit: float,
+    d_max: float,
+    d_rate_max: float,
+    period: float,
+    noise: float | None = None,
+) -> tuple[Controller, dict[str, object]]:
+    """dsmc-core's Config::design on arrays (12 values per point: the reference's four, then the
+    model's eight at (x1d, x1d', t)): the engine of dsmc.design."""
 
 # Position-only control (issue 10) ---------------------------------------------------------------
 

@@ -911,3 +911,54 @@ def check_first_use(plant: Any, t: float, x: tuple[float, float]) -> None:
             return
         _checked_ids.add(id(plant))
     check_model(plant, t, [x])
+
+
+#: How many states along a run ``simulate`` checks a Python plant's partials at, the first time it
+#: runs with that plant object, and how many beside the reference.
+RUN_POINTS = 16
+REFERENCE_POINTS = 8
+
+_checked_along: weakref.WeakSet[Any] = weakref.WeakSet()
+_checked_along_ids: set[int] = set()
+
+
+def _first_time(plant: Any) -> bool:
+    """True the first time this plant object is seen here (by weak reference, else by id)."""
+    try:
+        if plant in _checked_along:
+            return False
+        _checked_along.add(plant)
+    except TypeError:
+        if id(plant) in _checked_along_ids:
+            return False
+        _checked_along_ids.add(id(plant))
+    return True
+
+
+def check_along_run(plant: Any, samples: npt.ArrayLike) -> ModelCheck | None:
+    """``check_model`` at states the first run with ``plant`` went through (what ``simulate`` calls
+    after its first run with a Python plant, unless ``check_model=False``), once per plant object.
+
+    ``samples`` has one row (t, x1, x2, x1d, x1d') per sample that the run kept for it: up to
+    ``RUN_POINTS`` spread evenly over the run. The check takes those states, and ``REFERENCE_POINTS``
+    states beside the reference at evenly spaced rows (x1d + a, x1d' - a', then x1d - a, x1d' + a',
+    with a and a' a tenth of the reference's and the run's spread in x1 and x2, at least 1e-3),
+    so that a partial right at x(0) and wrong where the plant goes is caught, with the reference's
+    neighbourhood covered even where the run tracks closely. Cost: 13 ``plant.model`` calls per
+    point (the value and the central differences at h and 2 h), 312 for the 24 points. Returns the
+    check, or None when this plant was checked along a run before.
+    """
+    if not _first_time(plant):
+        return None
+    rows = np.asarray(samples, dtype=np.float64).reshape(-1, 5)
+    rows = rows[np.all(np.isfinite(rows), axis=1)]
+    if rows.shape[0] == 0:
+        return None
+    run = rows[np.unique(np.linspace(0, rows.shape[0] - 1, min(RUN_POINTS, rows.shape[0])).astype(int))]
+    spread = [max(1e-3, 0.1 * float(np.ptp(np.concatenate([rows[:, 1 + k], rows[:, 3 + k]])))) for k in (0, 1)]
+    beside = rows[np.linspace(0, rows.shape[0] - 1, REFERENCE_POINTS).astype(int)]
+    signs = np.where(np.arange(REFERENCE_POINTS) % 2 == 0, 1.0, -1.0)
+    reference_states = np.column_stack([beside[:, 3] + signs * spread[0], beside[:, 4] - signs * spread[1]])
+    times = np.concatenate([run[:, 0], beside[:, 0]])
+    states = np.concatenate([run[:, 1:3], reference_states])
+    return check_model(plant, times, states)

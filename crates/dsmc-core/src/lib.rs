@@ -33,6 +33,7 @@ pub use nalgebra;
 pub use adaptation::{Adaptation, DriftGuard};
 pub use clock::Clock;
 pub use config::{Config, Gains, Poles, Scales, SigmaPoles};
+pub use config::{Design, DesignError, DesignPoint, ObserverDesign, Sensors, Task};
 pub use control_law::{ControlLaw, Instant};
 pub use controller::{Controller, Fit, State};
 pub use error::Error;

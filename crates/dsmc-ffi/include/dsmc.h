@@ -69,6 +69,16 @@
 #define DSMC_ADAPTATION_ADAPTIVE 2
 
 /**
+ * `dsmc_design_task_*.sensors`: the controller measures x1 and x2.
+ */
+#define DSMC_SENSORS_STATE 1
+
+/**
+ * `dsmc_design_task_*.sensors`: x1 alone (with `noise`), x2 and x2' from an observer.
+ */
+#define DSMC_SENSORS_POSITION 2
+
+/**
  * What a dsmc function returns: `DSMC_STATUS_OK` (0), or a negative code that names why it
  * refused its input. A function that returns an error has written nothing: the controller, the
  * estimator and every output are exactly as they were. `dsmc_status_name` names a code;
@@ -797,6 +807,224 @@ typedef struct dsmc_estimator_f64 {
   uint64_t _storage[DSMC_ESTIMATOR_F64_WORDS];
 } dsmc_estimator_f64;
 
+/**
+ * The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+ */
+typedef struct dsmc_design_task_f32 {
+  /**
+   * The sample time dt > 0, s.
+   */
+  float dt;
+  /**
+   * The actuator's limit |u| <= output_limit (> 0).
+   */
+  float output_limit;
+  /**
+   * A bound on |d| >= 0, the model's error in x2'' units.
+   */
+  float d_max;
+  /**
+   * A bound on |d'| >= 0 (not both 0).
+   */
+  float d_rate_max;
+  /**
+   * The reference's longest period (or the run's length), s, > 0.
+   */
+  float period;
+  /**
+   * The position at the start.
+   */
+  float x1;
+  /**
+   * The velocity at the start.
+   */
+  float x2;
+  /**
+   * The model at the start, at (x1, x2, t0).
+   */
+  struct dsmc_model_f32 start_model;
+  /**
+   * `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+   */
+  uint32_t sensors;
+  /**
+   * The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+   * read for `DSMC_SENSORS_POSITION` only.
+   */
+  float noise;
+} dsmc_design_task_f32;
+
+/**
+ * The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+ * at t and f, b and their partials at (x1d(t), x1d'(t), t).
+ */
+typedef struct dsmc_design_point_f32 {
+  /**
+   * x1d and its first three derivatives at t.
+   */
+  struct dsmc_reference_f32 reference;
+  /**
+   * The model at (x1d, x1d', t).
+   */
+  struct dsmc_model_f32 model;
+} dsmc_design_point_f32;
+
+/**
+ * What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+ * `Design`).
+ */
+typedef struct dsmc_design_report_f32 {
+  /**
+   * p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+   */
+  float pole;
+  /**
+   * max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+   */
+  float required_input;
+  /**
+   * The index of the point where it is largest.
+   */
+  uint32_t required_at;
+  /**
+   * The acceleration left for the transient.
+   */
+  float transient_headroom;
+  /**
+   * max |l''| over [0, T] at the chosen T.
+   */
+  float transient_peak;
+  /**
+   * The bound on |Lambda| (eq. 14) the switching term is sized for.
+   */
+  float lambda_bound;
+  /**
+   * The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+   */
+  uint32_t observer_order;
+  /**
+   * Its L >= |d'| (for `dsmc_observer_init_*`).
+   */
+  float observer_lipschitz;
+  /**
+   * Its filtering order.
+   */
+  uint32_t observer_filtering;
+  /**
+   * Its warm-up, s: steps with the observer alone and u held at u0.
+   */
+  float warmup;
+} dsmc_design_report_f32;
+
+/**
+ * The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+ */
+typedef struct dsmc_design_task_f64 {
+  /**
+   * The sample time dt > 0, s.
+   */
+  double dt;
+  /**
+   * The actuator's limit |u| <= output_limit (> 0).
+   */
+  double output_limit;
+  /**
+   * A bound on |d| >= 0, the model's error in x2'' units.
+   */
+  double d_max;
+  /**
+   * A bound on |d'| >= 0 (not both 0).
+   */
+  double d_rate_max;
+  /**
+   * The reference's longest period (or the run's length), s, > 0.
+   */
+  double period;
+  /**
+   * The position at the start.
+   */
+  double x1;
+  /**
+   * The velocity at the start.
+   */
+  double x2;
+  /**
+   * The model at the start, at (x1, x2, t0).
+   */
+  struct dsmc_model_f64 start_model;
+  /**
+   * `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+   */
+  uint32_t sensors;
+  /**
+   * The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+   * read for `DSMC_SENSORS_POSITION` only.
+   */
+  double noise;
+} dsmc_design_task_f64;
+
+/**
+ * The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+ * at t and f, b and their partials at (x1d(t), x1d'(t), t).
+ */
+typedef struct dsmc_design_point_f64 {
+  /**
+   * x1d and its first three derivatives at t.
+   */
+  struct dsmc_reference_f64 reference;
+  /**
+   * The model at (x1d, x1d', t).
+   */
+  struct dsmc_model_f64 model;
+} dsmc_design_point_f64;
+
+/**
+ * What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+ * `Design`).
+ */
+typedef struct dsmc_design_report_f64 {
+  /**
+   * p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+   */
+  double pole;
+  /**
+   * max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+   */
+  double required_input;
+  /**
+   * The index of the point where it is largest.
+   */
+  uint32_t required_at;
+  /**
+   * The acceleration left for the transient.
+   */
+  double transient_headroom;
+  /**
+   * max |l''| over [0, T] at the chosen T.
+   */
+  double transient_peak;
+  /**
+   * The bound on |Lambda| (eq. 14) the switching term is sized for.
+   */
+  double lambda_bound;
+  /**
+   * The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+   */
+  uint32_t observer_order;
+  /**
+   * Its L >= |d'| (for `dsmc_observer_init_*`).
+   */
+  double observer_lipschitz;
+  /**
+   * Its filtering order.
+   */
+  uint32_t observer_filtering;
+  /**
+   * Its warm-up, s: steps with the observer alone and u held at u0.
+   */
+  double warmup;
+} dsmc_design_report_f64;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1186,6 +1414,38 @@ dsmc_status dsmc_estimator_velocity_f64(const struct dsmc_estimator_f64 *e, doub
  * As `dsmc_step_estimated_f32`.
  */
 dsmc_status dsmc_step_estimated_f64(struct dsmc_controller_f64 *c, struct dsmc_estimator_f64 *e, double x1, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, struct dsmc_output_f64 *out);
+
+/**
+ * Sizes the whole controller for a plant (dsmc-core's `Config::design`, the rules of
+ * docs/tuning.md): poles and reaching rate from `task->dt` (and the observer's bandwidth with
+ * `DSMC_SENSORS_POSITION`), u0 from the model's feedforward at the start, the shortest terminal
+ * time whose transient fits the actuator, and the switching gain, boundary layer and bounded
+ * adaptation from `d_max`, `d_rate_max` and `period`. `points[0 .. count]` is the model on the
+ * reference at instants that cover it (`points[0]` at the start): evaluate your model at
+ * (x1d(t), x1d'(t), t). Writes the configuration into `*config` (ready for `dsmc_init_f32`) and
+ * the choices into `*report` (the observer for `dsmc_observer_init_f32` with position sensors).
+ *
+ * Errors, with nothing written: OUT_OF_RANGE when the reference needs more input than 90 % of
+ * the output limit at some point ((|x1d'' - f| + d_max) / |b|: the largest over your points says
+ * where) or the start a transient no T fits; LENGTH_MISMATCH for `count` = 0;
+ * NON_FINITE, NOT_POSITIVE, NEGATIVE for an input (dt, output_limit, d_max, ...); INVALID_KIND for
+ * an unknown `sensors`; NULL or misaligned pointers. Cost: O(count) plus about 2,500 evaluations of
+ * the terminal function; no allocation.
+ *
+ * # Safety
+ * `task` is NULL or points to a readable `dsmc_design_task_f32`; `points` is NULL or points to
+ * `count` readable `dsmc_design_point_f32`; `config` and `report` are NULL or point to writable
+ * structs of their types that overlap no other argument.
+ */
+dsmc_status dsmc_design_f32(const struct dsmc_design_task_f32 *task, const struct dsmc_design_point_f32 *points, size_t count, struct dsmc_config_f32 *config, struct dsmc_design_report_f32 *report);
+
+/**
+ * As `dsmc_design_f32`, in double precision.
+ *
+ * # Safety
+ * As `dsmc_design_f32`.
+ */
+dsmc_status dsmc_design_f64(const struct dsmc_design_task_f64 *task, const struct dsmc_design_point_f64 *points, size_t count, struct dsmc_config_f64 *config, struct dsmc_design_report_f64 *report);
 
 #ifdef __cplusplus
 }  // extern "C"

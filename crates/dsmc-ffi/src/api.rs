@@ -14,7 +14,10 @@ use dsmc_core::Config;
 use crate::handle::{dsmc_controller_f32, dsmc_controller_f64, dsmc_estimator_f32, dsmc_estimator_f64};
 use crate::ops::{self, Kind};
 use crate::status::{self, dsmc_status, status};
-use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
+use crate::types::{
+    dsmc_config, dsmc_design_point, dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model,
+    dsmc_output, dsmc_reference, dsmc_state,
+};
 
 /// The name of a status code as a static NUL-terminated string, e.g. "DSMC_STATUS_NON_FINITE" for
 /// `DSMC_STATUS_NON_FINITE`, or "DSMC_STATUS_UNKNOWN" for a value that is no code. Never NULL.
@@ -647,4 +650,52 @@ pub unsafe extern "C" fn dsmc_step_estimated_f64(
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step_estimated`'s.
     status(unsafe { ops::step_estimated(c, e, x1, r, model, dt, out) })
+}
+
+/// Sizes the whole controller for a plant (dsmc-core's `Config::design`, the rules of
+/// docs/tuning.md): poles and reaching rate from `task->dt` (and the observer's bandwidth with
+/// `DSMC_SENSORS_POSITION`), u0 from the model's feedforward at the start, the shortest terminal
+/// time whose transient fits the actuator, and the switching gain, boundary layer and bounded
+/// adaptation from `d_max`, `d_rate_max` and `period`. `points[0 .. count]` is the model on the
+/// reference at instants that cover it (`points[0]` at the start): evaluate your model at
+/// (x1d(t), x1d'(t), t). Writes the configuration into `*config` (ready for `dsmc_init_f32`) and
+/// the choices into `*report` (the observer for `dsmc_observer_init_f32` with position sensors).
+///
+/// Errors, with nothing written: OUT_OF_RANGE when the reference needs more input than 90 % of
+/// the output limit at some point ((|x1d'' - f| + d_max) / |b|: the largest over your points says
+/// where) or the start a transient no T fits; LENGTH_MISMATCH for `count` = 0;
+/// NON_FINITE, NOT_POSITIVE, NEGATIVE for an input (dt, output_limit, d_max, ...); INVALID_KIND for
+/// an unknown `sensors`; NULL or misaligned pointers. Cost: O(count) plus about 2,500 evaluations of
+/// the terminal function; no allocation.
+///
+/// # Safety
+/// `task` is NULL or points to a readable `dsmc_design_task_f32`; `points` is NULL or points to
+/// `count` readable `dsmc_design_point_f32`; `config` and `report` are NULL or point to writable
+/// structs of their types that overlap no other argument.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_design_f32(
+    task: *const dsmc_design_task<f32>,
+    points: *const dsmc_design_point<f32>,
+    count: usize,
+    config: *mut dsmc_config<f32>,
+    report: *mut dsmc_design_report<f32>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `ops::design`'s.
+    status(unsafe { ops::design(task, points, count, config, report) })
+}
+
+/// As `dsmc_design_f32`, in double precision.
+///
+/// # Safety
+/// As `dsmc_design_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_design_f64(
+    task: *const dsmc_design_task<f64>,
+    points: *const dsmc_design_point<f64>,
+    count: usize,
+    config: *mut dsmc_config<f64>,
+    report: *mut dsmc_design_report<f64>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `ops::design`'s.
+    status(unsafe { ops::design(task, points, count, config, report) })
 }

@@ -133,6 +133,24 @@ unsafe impl<R: crate::Float> Plain for dsmc_measurement<R> {}
 unsafe impl<R: crate::Float> Plain for dsmc_reference<R> {}
 // SAFETY: as above.
 unsafe impl<R: crate::Float> Plain for dsmc_model<R> {}
+// SAFETY: as above.
+unsafe impl<R: crate::Float> Plain for crate::types::dsmc_design_task<R> {}
+
+/// The caller's array `p[0 .. count]` of design points as dsmc-core's, in place, for the call.
+///
+/// # Safety
+/// `p` is NULL, misaligned, or points to `count` consecutive `dsmc_design_point`s readable for the
+/// call that no argument written by the call overlaps.
+pub(crate) unsafe fn design_points<'a, R: crate::Float>(
+    p: *const crate::types::dsmc_design_point<R>,
+    count: usize,
+) -> Result<&'a [dsmc_core::DesignPoint<R>], Fault> {
+    check(p, "points")?;
+    // SAFETY: p is non-null and aligned (checked) and points to `count` readable points (the
+    // contract); dsmc_design_point and DesignPoint are #[repr(C)] structs of the same twelve R
+    // fields in the same order (the layout assertions in `types`), and any bits are valid floats.
+    Ok(unsafe { core::slice::from_raw_parts(p.cast::<dsmc_core::DesignPoint<R>>(), count) })
+}
 
 /// Null and alignment checks of a pointer argument named `name`.
 #[inline(always)]

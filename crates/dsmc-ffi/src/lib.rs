@@ -38,8 +38,9 @@ pub use handle::{
 };
 pub use status::dsmc_status;
 pub use types::{
-    DSMC_ADAPTATION_ADAPTIVE, DSMC_ADAPTATION_FIXED, DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN,
-    dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
+    DSMC_ADAPTATION_ADAPTIVE, DSMC_ADAPTATION_FIXED, DSMC_SENSORS_POSITION, DSMC_SENSORS_STATE,
+    DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN, dsmc_config, dsmc_design_point, dsmc_design_report,
+    dsmc_design_task, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
 };
 
 /// The two precisions, and the caller-owned structs of each.

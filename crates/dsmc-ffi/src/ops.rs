@@ -5,12 +5,15 @@
 use core::ffi::c_char;
 use core::fmt::Write as _;
 
-use dsmc_core::{Config, Controller, Differentiator, Estimator, FilteredDifference, Observer};
+use dsmc_core::{Config, Controller, DesignError, Differentiator, Estimator, FilteredDifference, Observer};
 
 use crate::Float;
-use crate::handle::{borrowed, init, input, output, text, value, value_mut};
+use crate::handle::{borrowed, design_points, init, input, output, text, value, value_mut};
 use crate::status::{CBuffer, Fault};
-use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
+use crate::types::{
+    dsmc_config, dsmc_design_point, dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model,
+    dsmc_output, dsmc_reference, dsmc_state,
+};
 
 type Ctl<R> = <R as Float>::Controller;
 type Est<R> = <R as Float>::Estimator;
@@ -31,6 +34,45 @@ pub(crate) unsafe fn preset<R: Float>(
     out.write(dsmc_config::from_core(&config));
     Ok(())
 }
+
+/// `dsmc_design_*`: the controller for `*task` along `points[0 .. count]`, into `*config` and
+/// `*report` (both or neither written). The reference or start asking more than the actuator has
+/// is OUT_OF_RANGE; no points, LENGTH_MISMATCH.
+///
+/// # Safety
+/// `task` NULL or readable; `points` NULL or `count` readable points; `config` and `report` NULL or
+/// writable, overlapping nothing else.
+pub(crate) unsafe fn design<R: Float>(
+    task: *const dsmc_design_task<R>,
+    points: *const dsmc_design_point<R>,
+    count: usize,
+    config: *mut dsmc_config<R>,
+    report: *mut dsmc_design_report<R>,
+) -> Result<(), Fault> {
+    // SAFETY: forwarded, for each pointer.
+    let (task, points) = unsafe { (input(task, "task")?.to_core()?, design_points(points, count)?) };
+    // SAFETY: forwarded.
+    let (config, report) = unsafe { (output(config, "config")?, output(report, "report")?) };
+    let design = Config::design(&task, points).map_err(|e| match e {
+        DesignError::Input(error) => Fault::Core(error),
+        DesignError::NoPoints => Fault::Core(dsmc_core::Error::LengthMismatch),
+        DesignError::Actuator { .. } => {
+            Fault::Core(dsmc_core::Error::OutOfRange { name: "output_limit", range: ACTUATOR_RANGE })
+        }
+        DesignError::Transient { .. } => {
+            Fault::Core(dsmc_core::Error::OutOfRange { name: "x0", range: TRANSIENT_RANGE })
+        }
+    })?;
+    config.write(dsmc_config::from_core(&design.config));
+    report.write(dsmc_design_report::from_core(&design));
+    Ok(())
+}
+
+/// The message of an actuator too weak for the reference.
+const ACTUATOR_RANGE: &str = "(required, inf): 0.9 output_limit must cover (|x1d'' - f| + d_max) / |b| at every point of the reference";
+/// The message of a start the actuator cannot bring onto the reference.
+const TRANSIENT_RANGE: &str =
+    "a start whose transient fits the actuator: max |l''| exceeds the acceleration left at every T tried";
 
 /// The core configuration of `*config`, validated.
 ///

@@ -374,3 +374,126 @@ impl<R: Float> dsmc_state<R> {
         Self { u: s.u, integral_s: s.integral_s, chi_hat: s.chi_hat }
     }
 }
+
+/// `dsmc_design_task_*.sensors`: the controller measures x1 and x2.
+pub const DSMC_SENSORS_STATE: u32 = 1;
+/// `dsmc_design_task_*.sensors`: x1 alone (with `noise`), x2 and x2' from an observer.
+pub const DSMC_SENSORS_POSITION: u32 = 2;
+
+/// The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+/// at t and f, b and their partials at (x1d(t), x1d'(t), t).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_point<R> {
+    /// x1d and its first three derivatives at t.
+    pub reference: dsmc_reference<R>,
+    /// The model at (x1d, x1d', t).
+    pub model: dsmc_model<R>,
+}
+
+/// The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_task<R> {
+    /// The sample time dt > 0, s.
+    pub dt: R,
+    /// The actuator's limit |u| <= output_limit (> 0).
+    pub output_limit: R,
+    /// A bound on |d| >= 0, the model's error in x2'' units.
+    pub d_max: R,
+    /// A bound on |d'| >= 0 (not both 0).
+    pub d_rate_max: R,
+    /// The reference's longest period (or the run's length), s, > 0.
+    pub period: R,
+    /// The position at the start.
+    pub x1: R,
+    /// The velocity at the start.
+    pub x2: R,
+    /// The model at the start, at (x1, x2, t0).
+    pub start_model: dsmc_model<R>,
+    /// `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+    pub sensors: u32,
+    /// The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+    /// read for `DSMC_SENSORS_POSITION` only.
+    pub noise: R,
+}
+
+/// What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+/// `Design`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_report<R> {
+    /// p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+    pub pole: R,
+    /// max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+    pub required_input: R,
+    /// The index of the point where it is largest.
+    pub required_at: u32,
+    /// The acceleration left for the transient.
+    pub transient_headroom: R,
+    /// max |l''| over [0, T] at the chosen T.
+    pub transient_peak: R,
+    /// The bound on |Lambda| (eq. 14) the switching term is sized for.
+    pub lambda_bound: R,
+    /// The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+    pub observer_order: u32,
+    /// Its L >= |d'| (for `dsmc_observer_init_*`).
+    pub observer_lipschitz: R,
+    /// Its filtering order.
+    pub observer_filtering: u32,
+    /// Its warm-up, s: steps with the observer alone and u held at u0.
+    pub warmup: R,
+}
+
+// The methods are pub(crate): the private bound exposes nothing.
+#[allow(private_bounds)]
+impl<R: Float> dsmc_design_task<R> {
+    /// dsmc-core's `Task`; InvalidKind for an unknown `sensors`.
+    pub(crate) fn to_core(self) -> Result<dsmc_core::Task<R>, Fault> {
+        let sensors = match self.sensors {
+            DSMC_SENSORS_STATE => dsmc_core::Sensors::State,
+            DSMC_SENSORS_POSITION => dsmc_core::Sensors::Position { noise: self.noise },
+            _ => return Err(Fault::InvalidKind("sensors", "DSMC_SENSORS_STATE or DSMC_SENSORS_POSITION")),
+        };
+        Ok(dsmc_core::Task {
+            dt: self.dt,
+            output_limit: self.output_limit,
+            d_max: self.d_max,
+            d_rate_max: self.d_rate_max,
+            period: self.period,
+            x0: [self.x1, self.x2],
+            start_model: *self.start_model.as_core(),
+            sensors,
+        })
+    }
+}
+
+#[allow(private_bounds)]
+impl<R: Float> dsmc_design_report<R> {
+    pub(crate) fn from_core(d: &dsmc_core::Design<R>) -> Self {
+        let observer = d.observer;
+        Self {
+            pole: d.pole,
+            required_input: d.required_input,
+            required_at: u32::try_from(d.required_at).unwrap_or(u32::MAX),
+            transient_headroom: d.transient_headroom,
+            transient_peak: d.transient_peak,
+            lambda_bound: d.lambda_bound,
+            observer_order: observer.map_or(0, |o| o.order as u32),
+            observer_lipschitz: observer.map_or(R::zero(), |o| o.lipschitz),
+            observer_filtering: observer.map_or(0, |o| o.filtering as u32),
+            warmup: observer.map_or(R::zero(), |o| o.warmup),
+        }
+    }
+}
+
+const _: () = {
+    use core::mem::{align_of, size_of};
+    assert!(size_of::<dsmc_design_point<f32>>() == size_of::<dsmc_core::DesignPoint<f32>>());
+    assert!(size_of::<dsmc_design_point<f64>>() == size_of::<dsmc_core::DesignPoint<f64>>());
+    assert!(align_of::<dsmc_design_point<f64>>() == align_of::<dsmc_core::DesignPoint<f64>>());
+    assert!(
+        core::mem::offset_of!(dsmc_design_point<f64>, model)
+            == core::mem::offset_of!(dsmc_core::DesignPoint<f64>, model)
+    );
+};

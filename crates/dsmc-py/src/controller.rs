@@ -46,6 +46,14 @@ use crate::reference::step_reference;
 #[derive(Clone)]
 pub struct PyController {
     pub inner: Controller<f64>,
+    /// The share of the steps the output limit held u, for the warning (`saturation.rs`).
+    pub saturation: crate::saturation::Share,
+}
+
+impl From<Controller<f64>> for PyController {
+    fn from(inner: Controller<f64>) -> Self {
+        Self { inner, saturation: Default::default() }
+    }
 }
 
 /// The keywords of the constructor and `reconfigure` as [`ConfigArgs`], rejecting unknown ones.
@@ -80,7 +88,7 @@ impl PyController {
     fn new(gains: Option<&Bound<'_, PyAny>>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let items = settings_of(settings)?;
         let config = config_args(gains, &items)?.config(&defaults(), true)?;
-        Ok(Self { inner: Controller::new(config).map_err(core_error)? })
+        Ok(Controller::new(config).map_err(core_error)?.into())
     }
 
     /// The paper's controller exactly (Section 4, its adaptation (22) unbounded) with terminal
@@ -89,7 +97,7 @@ impl PyController {
     #[pyo3(signature = (terminal_time=None))]
     fn paper(terminal_time: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let t = optional_number(terminal_time, "terminal_time")?.unwrap_or(1.0);
-        Ok(Self { inner: Controller::new(Config::paper(t)).map_err(core_error)? })
+        Ok(Controller::new(Config::paper(t)).map_err(core_error)?.into())
     }
 
     /// One sample: evaluates the law, integrates u, int(s) and chi^ over dt (explicit Euler, u
@@ -111,6 +119,7 @@ impl PyController {
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
+        py: Python<'_>,
         t: &Bound<'_, PyAny>,
         x: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
@@ -134,13 +143,14 @@ impl PyController {
                 let x1 = number(x, "x (the position x1, with an estimator)")?;
                 let model = model_of(plant, t, [x1, estimator.inner.velocity()], check_model)?;
                 let out = self.inner.step_estimated(&mut estimator.inner, x1, &reference, &model, dt);
-                out.map(StepOutput::from).map_err(core_error)
+                self.counted(py, t, out.map_err(core_error)?)
             }
             None => {
                 let [x1, x2] = state(x, "x")?;
                 let model = model_of(plant, t, [x1, x2], check_model)?;
                 let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
-                self.inner.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
+                let out = self.inner.step(&m, &reference, &model, dt).map_err(core_error)?;
+                self.counted(py, t, out)
             }
         }
     }
@@ -198,6 +208,7 @@ impl PyController {
     /// function. Under load this drops u to u0: start_from keeps the actuator where it is.
     fn reset(&mut self) {
         self.inner.reset();
+        self.saturation = Default::default();
     }
 
     /// A bumpless change of reference or set point: the next step fits a new terminal function
@@ -409,11 +420,18 @@ impl Pickle for PyController {
         let fit = fit.map(|f| crate::pickle::fit_from(f, config.terminal_time)).transpose()?;
         let inner =
             Controller::from_parts(config, State { u, integral_s, chi_hat }, fit).map_err(core_error)?;
-        crate::pickle::object(py, Self { inner })
+        crate::pickle::object(py, Self::from(inner))
     }
 }
 
 impl PyController {
+    /// A step's output, counted for the saturation warning (once the steps span two seconds).
+    fn counted(&mut self, py: Python<'_>, t: f64, out: Output<f64>) -> PyResult<StepOutput> {
+        self.saturation.push(t, out.saturated);
+        self.saturation.warn(py, self.inner.config().output_limit, crate::saturation::SETTLE_SECONDS)?;
+        Ok(StepOutput::from(out))
+    }
+
     /// The drift remedies of an adaptive controller.
     fn guard(&self) -> Option<DriftGuard<f64>> {
         match self.inner.config().adaptation {

@@ -56,7 +56,7 @@ impl Law {
     /// [`Law::of`]), holding this law's state: `like` itself is not changed.
     pub fn to_object(self, py: Python<'_>, like: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         Ok(match self {
-            Self::Paper(c) => Py::new(py, PyController { inner: c })?.into_any(),
+            Self::Paper(c) => Py::new(py, PyController::from(c))?.into_any(),
             Self::Smc(c) => Py::new(py, like.cast::<PySmc>()?.borrow().with(c))?.into_any(),
             Self::SuperTwisting(c) => {
                 Py::new(py, like.cast::<PySuperTwisting>()?.borrow().with(c))?.into_any()

@@ -6,6 +6,7 @@ mod bench;
 mod config_args;
 mod controller;
 mod convert;
+mod design;
 mod errors;
 mod estimator;
 mod gains;
@@ -17,6 +18,7 @@ mod noise;
 mod pickle;
 mod plant;
 mod reference;
+mod saturation;
 mod simulate;
 mod studies;
 
@@ -31,6 +33,8 @@ mod _dsmc {
     use crate::bench::_core_study_seconds;
     #[pymodule_export]
     use crate::controller::{ControllerState, PyController, StepOutput};
+    #[pymodule_export]
+    use crate::design::_design;
     #[pymodule_export]
     use crate::estimator::PyEstimator;
     #[pymodule_export]

@@ -78,6 +78,10 @@ pub struct Simulation {
     chi_hat_dot: Option<Py<PyArray1<f64>>>,
     /// True where the output limit held u.
     saturated: Option<Py<PyArray1<bool>>>,
+    /// The share of the samples after the first second at which the output limit held u (over
+    /// every sample, whatever `record_every`); None for a run of a second or less. Over 5 %,
+    /// `simulate` warns.
+    saturated_share: Option<f64>,
     /// The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4).
     reference: Option<Py<PyArray2<f64>>>,
     /// The terminal function (l, l', l'', l'''), shape (n, 4) (eq. 7).
@@ -284,6 +288,7 @@ impl Columns {
         controller: Py<PyAny>,
         settings: Py<PyDict>,
         windows: Option<Py<PyDict>>,
+        saturated_share: Option<f64>,
     ) -> PyResult<Simulation> {
         let chosen = self.chosen.unwrap_or_else(Selection::all);
         let n = self.t.len();
@@ -313,6 +318,7 @@ impl Columns {
             chi_hat: one("chi_hat", self.chi_hat),
             chi_hat_dot: one("chi_hat_dot", self.chi_hat_dot),
             saturated: chosen.has("saturated").then(|| self.saturated.into_pyarray(py).unbind()),
+            saturated_share,
             t: self.t.into_pyarray(py).unbind(),
             controller,
             settings,
@@ -534,6 +540,10 @@ impl Windows {
 /// What `run` records: columns of every `every`-th sample, and the windows' metrics.
 struct Recorder {
     columns: Columns,
+    saturation: crate::saturation::Share,
+    /// (t, x1, x2, x1d, x1d') at every `trail_every`-th sample, for `check_along_run`.
+    trail: Vec<[f64; 5]>,
+    trail_every: usize,
     every: usize,
     count: usize,
     windows: Option<Windows>,
@@ -556,6 +566,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
             recorder.columns.push(p);
         }
         recorder.count += 1;
+        recorder.saturation.push(p.t, p.output.saturated);
+        if (recorder.count - 1).is_multiple_of(recorder.trail_every) {
+            recorder.trail.push([p.t, p.x1, p.x2, p.reference.r, p.reference.r1]);
+        }
         if let Some(w) = &mut recorder.windows {
             w.push(p);
         }
@@ -572,7 +586,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// `controller`: a Controller or one of the baselines (Smc, SuperTwisting, Pid); the run starts
 /// from its present state. `plant`: an InvertedPendulum (the loop then runs without the GIL) or a
 /// Python object with model(t, x) -> Model and acceleration(t, x, u) -> float (its partials are
-/// checked once against finite differences, warning of a mismatch, unless check_model=False).
+/// checked against finite differences at x0 before the run and, after the first run with that
+/// plant object, at 24 states along the run and beside the reference, warning of a mismatch,
+/// unless check_model=False; `dsmc.modeling.check_along_run`). When u sits at the output limit in
+/// more than 5 % of the samples after the first second, a UserWarning says so (`saturated_share`).
 /// `reference`: a Sine, a number or a callable t -> (x1d, x1d', x1d'', x1d'''). `mode`:
 /// "continuous" (controller and plant integrated together by RK4, the paper's setting) or
 /// "sampled" (Controller.step every dt, the plant by `plant_substeps` RK4 steps per sample, u
@@ -634,7 +651,11 @@ pub fn simulate(
         Some(length) => Some(Windows::new(length, config.t0, options)?),
         None => None,
     };
-    let recorder = Recorder { columns, every, count: 0, windows };
+    // States along the run for the check of a Python plant's partials (RUN_POINTS of modeling.py).
+    let trail_every = (config.steps / 16).max(1);
+    let trail = Vec::with_capacity(config.steps / trail_every + 2);
+    let recorder =
+        Recorder { columns, saturation: Default::default(), trail, trail_every, every, count: 0, windows };
     let settings = settings(py, &config, plant, reference, controller, noise, estimator)?;
 
     let plant_arg = match plant.cast::<PyInvertedPendulum>() {
@@ -686,10 +707,17 @@ pub fn simulate(
     {
         return Err(error);
     }
+    if check_model && matches!(plant_arg, PlantArg::Python(_)) {
+        let trail: Vec<Vec<f64>> = recorder.trail.iter().map(|row| row.to_vec()).collect();
+        py.import("dsmc.modeling")?.call_method1("check_along_run", (plant, trail))?;
+    }
     let finished = result.map_err(|e| simulation_error(e, &law))?;
     let controller = finished.to_object(py, controller)?;
+    let mut saturation = recorder.saturation;
+    let limit = controller.bind(py).getattr("output_limit")?.extract::<Option<f64>>()?;
+    saturation.warn(py, limit, 0.0)?;
     let windows = recorder.windows.map(|w| w.into_dict(py)).transpose()?.map(Bound::unbind);
-    recorder.columns.into_simulation(py, controller, settings.unbind(), windows)
+    recorder.columns.into_simulation(py, controller, settings.unbind(), windows, saturation.share())
 }
 
 /// The run's settings as a dict, for the record and the plots' labels.
@@ -758,6 +786,7 @@ crate::pickle::pickle_record!(
         chi_hat,
         chi_hat_dot,
         saturated,
+        saturated_share,
         reference,
         terminal,
         controller,

@@ -3,9 +3,14 @@
 
 mod const_api;
 mod design;
+mod sizing;
 mod validation;
 
 pub use design::{Poles, Scales, SigmaPoles};
+pub use sizing::{
+    Design, DesignError, DesignPoint, MAX_TERMINAL_TIME_FACTOR, ObserverDesign, POLE_TIMES_DT,
+    REACHING_TIMES_DT, Sensors, TERMINAL_SAMPLES, Task, USABLE_SHARE, transient_peak,
+};
 
 pub(crate) use validation::{
     gain as check_gain, guard as validate_guard, setting as check_setting,

@@ -262,7 +262,7 @@ impl PyMultiController {
     /// `state[i]`).
     fn channel(&self, i: isize) -> PyResult<PyController> {
         let config = self.configs()[index(i, self.channels())?];
-        Ok(PyController { inner: Controller::new(config).map_err(internal_error)? })
+        Ok(PyController::from(Controller::new(config).map_err(internal_error)?))
     }
 
     /// The number of channels N.
