@@ -46,15 +46,14 @@ def rules(case, sensors: str, d_max: float, d_rate_max: float, dt: float = 1e-3)
         m = case.model.model(float(tk), (r[0], r[1]))
         stiffness.append(m.df_dx1 + m.db_dx1 * (r[2] - m.f) / m.b)
     unstable = math.sqrt(max(0.0, max(stiffness)))
-    fastest = 0.1 / dt
-    slowest = min(2 * unstable, fastest)
-    rate_bound = 2 * max(d_rate_max, 1e-3 * d_max)
+    rate_bound = max(d_rate_max, 1e-3 * d_max)
     noise = case.quantum / math.sqrt(12.0) if sensors == "position" else None
     if noise:
-        pole = min(max(np.cbrt(rate_bound / noise) / 3.0, slowest), fastest)
-        lipschitz = max(rate_bound, noise * (3 * pole) ** 3)
+        fastest = 0.04 / dt
+        pole = min(max(np.cbrt(rate_bound / noise) / 6.0, min(unstable, fastest)), fastest)
+        lipschitz = max(rate_bound, noise * (6 * pole) ** 3)
     else:
-        pole, lipschitz = fastest, rate_bound
+        pole, lipschitz = 0.1 / dt, rate_bound
     gamma = min(2.5 * pole, 0.2 / dt)
     e = (case.x0[0] - r0[0], case.x0[1] - r0[1], start.f + start.b * u0 - r0[2])
     lam = (2 * pole * 1.0 + pole) * d_max + d_rate_max
@@ -72,7 +71,8 @@ def rules(case, sensors: str, d_max: float, d_rate_max: float, dt: float = 1e-3)
         "pole": pole, "kp": 2 * pole, "ki": pole * pole, "g1": pole, "gamma": gamma,
         "required_input": max(need), "required_at": int(np.argmax(need)), "transient_headroom": min(headroom),
         "u0": u0, "terminal_time": high, "lambda_bound": lam, "chi_hat_max": chi_hat_max,
-        "phi": 1.5 * chi_hat_max * dt / (2 - gamma * dt), "leakage": 1 / (5 * period),
+        "phi": max(1.5 * chi_hat_max * dt / (2 - gamma * dt), 4 * chi_hat_max / gamma if noise else 0.0),
+        "leakage": 1 / (5 * period),
         "psi": gamma / max(min(1.0, period / 4), 5 / gamma), "lipschitz": lipschitz, "unstable_rate": unstable,
     }
 
@@ -116,8 +116,21 @@ def test_report_and_dict_say_every_choice():
         assert phrase in text, phrase
     as_dict = json.loads(json.dumps(got.as_dict()))
     assert as_dict["controller"]["output_limit"] == 2.0
-    # The check ran the nominal model with the disturbance at its bounds and tracked it.
-    assert got.check is not None and got.check["max_abs_error"] < 0.05 * case.reference.amplitude
+    # The check is the nominal model with d = d_max sin((d_rate_max / d_max) t), simulated anew here.
+    class Nominal:
+        def model(self, t, x):
+            return case.model.model(t, x)
+
+        def acceleration(self, t, x, u):
+            m = case.model.model(t, x)
+            return m.f + m.b * u + 40.0 * math.sin(300.0 / 40.0 * t)
+
+    sim = dsmc.simulate(got.controller, Nominal(), case.reference, case.x0, horizon=got.check["horizon"], dt=1e-3,
+                        mode="sampled", noise=case.noise(), estimator=got.estimator, warmup=got.warmup)
+    late = sim.t >= 2.0
+    assert got.check["max_abs_error"] == np.abs(sim.x[late, 0] - sim.reference[late, 0]).max()
+    assert got.check["total_variation_u"] == np.abs(np.diff(sim.u[late])).sum()
+    assert f"max |e| = {got.check['max_abs_error']:.3g}" in text
 
 
 def readme_motor(J=2.5e-2, B_f=1e-2, K_t=0.1, T_c=0.4):

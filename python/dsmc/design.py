@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from dsmc._dsmc import Controller, Estimator, MeasurementNoise, Model, Sine, _design, metrics, simulate
+from dsmc._dsmc import Controller, Estimator, MeasurementNoise, Model, Sine, _design, simulate
 from dsmc.errors import DsmcError
 from dsmc.estimators import Observer
 
@@ -142,12 +142,7 @@ class Design:
             f"  actuator: the reference needs at most |u| = (|x1d'' - f| + d_max) / |b| = {ch['required_input']:.4g} [u] "
             f"(at t = {ch['required_t']:.4g} s), within 90 % of the limit ({0.9 * task['output_limit']:.4g}); "
             f"{ch['transient_headroom']:.4g} [e]/s^2 of acceleration is left for the transient",
-            f"  poles: all at -{ch['pole']:.4g} rad/s (error pole -g1/g2 and both sigma poles): "
-            + {
-                "dt": f"|p| dt = {ch['pole'] * dt:.3g}, ten samples per time constant",
-                "observer": f"a third of the observer's bandwidth for L = 2 d_rate_max (the sample rate allows {0.1 / dt:.4g})",
-                "unstable": f"twice the model's open-loop unstable rate sqrt(df/dx1 + db/dx1 u*) = {ch['unstable_rate']:.4g} 1/s",
-            }[ch["pole_from"]],
+            f"  poles: all at -{ch['pole']:.4g} rad/s (error pole -g1/g2 and both sigma poles): {self._pole_reason()}",
             f"  gains: kp = {g.kp:.6g}, ki = {g.ki:.6g}, kd = {g.kd:g}, g1 = {g.g1:.6g}, g2 = {g.g2:g} (s in [e]/s, sigma in [e]/s^2); "
             f"kappa = {g.kappa:g}, eta = {g.eta:g} (the paper's)",
             f"  reaching rate: gamma = {g.gamma:.6g} 1/s (2.5 times the poles, at most 0.2 / dt: gamma dt = {g.gamma * dt:.3g})",
@@ -156,19 +151,22 @@ class Design:
             f"{ch['transient_peak']:.4g} [e]/s^2) fits the acceleration left",
             f"  switching: |Lambda| <= (kp g2 + kd g1) d_max + kd g2 d_rate_max = {ch['lambda_bound']:.4g} (eq. 14); "
             f"chi_hat_max = 2 of that = {c.chi_hat_max:.4g}, leakage = 1 / (5 period) = {c.leakage:.4g} 1/s",
-            f"  boundary layer: phi = {c.phi:.4g} [e]/s^2, 1.5 times chi_hat_max dt / (2 - gamma dt) (stable under sampling)",
+            f"  boundary layer: phi = {c.phi:.4g} [e]/s^2, "
+            + ("1.5 times chi_hat_max dt / (2 - gamma dt) (stable under sampling)" if self.estimator is None
+               else "the larger of 1.5 chi_hat_max dt / (2 - gamma dt) (stable under sampling) and 4 chi_hat_max / gamma "
+               "(inside the layer chi^ / phi multiplies the estimates' noise: at most gamma / 4)"),
             f"  adaptation rate: psi = gamma / t_a = {c.psi:.4g} 1/s^2 (t_a = min(1 s, period / 4), at least 5 / gamma)",
         ]
-        if 2.0 * ch["unstable_rate"] > 0.1 / dt:
+        if ch["unstable_rate"] > ch["pole"]:
             lines.append(
-                f"  WARNING: the model is open-loop unstable at {ch['unstable_rate']:.4g} 1/s; poles twice as fast need "
-                f"|p| dt = {2.0 * ch['unstable_rate'] * dt:.3g} > 0.1: sample faster"
+                f"  WARNING: the model is open-loop unstable at {ch['unstable_rate']:.4g} 1/s, faster than the poles: "
+                "the loop leans on the model's feedforward; sample faster if you can"
             )
         if self.estimator is not None:
             o = ch["observer"]
             lines.append(
                 f"  estimator: Observer(order={o['order']}, lipschitz={o['lipschitz']:.4g}, filtering={o['filtering']}): "
-                f"L >= 2 d_rate_max bounds |d'| (raised to eps (3 p0)^3 where the poles must be faster); "
+                f"L >= d_rate_max bounds |d'| (raised to eps (6 p0)^3 where the poles must be faster); "
                 + (f"filtering against a position noise of {task['position_noise']:.3g} [e] (std)" if o["filtering"] else "no noise given")
             )
             lines.append(
@@ -180,13 +178,23 @@ class Design:
             k = self.check
             lines.append(
                 f"  check (nominal model, d = d_max sin(d_rate_max / d_max t), {k['horizon']:g} s sampled): "
-                f"max |e| after {k['after']:g} s = {k['max_abs_error']:.3g} [e], TV(u) = {k['total_variation_u']:.4g} [u], "
+                f"from {k['after']:g} s on max |e| = {k['max_abs_error']:.3g} [e] and TV(u) = {k['total_variation_u']:.4g} [u], "
                 f"saturated {100.0 * k['saturated_share']:.1f} % of the samples"
             )
         return "\n".join(lines)
 
     def __str__(self) -> str:
         return self.report()
+
+    def _pole_reason(self) -> str:
+        ch, dt = self.choices, self.task["dt"]
+        if ch["pole_from"] == "dt":
+            return f"|p| dt = {ch['pole'] * dt:.3g}, " + (
+                "ten samples per time constant" if self.estimator is None else "the most estimated states allow"
+            )
+        if ch["pole_from"] == "unstable":
+            return f"the model's open-loop unstable rate sqrt(df/dx1 + db/dx1 u*) = {ch['unstable_rate']:.4g} 1/s"
+        return f"a sixth of the observer's bandwidth {ch['observer']['bandwidth']:.4g} rad/s for L = d_rate_max"
 
 
 def design(
@@ -250,9 +258,10 @@ def design(
     choices["required_t"] = float(times[choices["required_at"]])
     observer = choices["observer"]
     pole, unstable = choices["pole"], choices["unstable_rate"]
-    if pole >= 0.1 / dt * (1 - 1e-12):
+    fastest = 0.1 / dt if observer is None else 0.04 / dt
+    if pole >= fastest * (1 - 1e-12):
         choices["pole_from"] = "dt"
-    elif abs(pole - 2.0 * unstable) <= 1e-9 * pole:
+    elif abs(pole - unstable) <= 1e-9 * pole:
         choices["pole_from"] = "unstable"
     else:
         choices["pole_from"] = "observer"
@@ -285,8 +294,8 @@ def _check(result: Design, model: Any, reference: Any, x0: tuple[float, float], 
                        record=["x", "u", "reference", "saturated"], **keywords)
     after = CHECK_AFTER if horizon >= 2.0 * CHECK_AFTER else 0.5 * horizon
     error = sim.x[:, 0] - sim.reference[:, 0]
-    m = metrics(sim.t, error, sim.u, after=after)
     late = sim.t >= after
+    tv = float(np.sum(np.abs(np.diff(sim.u[late]))))
     share = float(np.mean(sim.saturated[late]))
     if share > 0.05:
         warnings.warn(
@@ -300,6 +309,6 @@ def _check(result: Design, model: Any, reference: Any, x0: tuple[float, float], 
         "horizon": horizon,
         "after": after,
         "max_abs_error": float(np.max(np.abs(error[late]))),
-        "total_variation_u": float(m.total_variation_u),
+        "total_variation_u": tv,
         "saturated_share": share,
     }

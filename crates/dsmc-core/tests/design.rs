@@ -130,10 +130,19 @@ fn position_sensors_choose_the_observer_and_slow_the_poles_for_it() {
     let d = Config::design(&task, &points).expect("fits");
     let o = d.observer.expect("an observer");
     assert_eq!((o.order, o.filtering), (2, 1));
-    assert!((o.lipschitz / 600.0 - 1.0).abs() < 1e-12, "L = 2 d_rate_max: {}", o.lipschitz);
-    let bandwidth = (600.0 / (q / 12f64.sqrt())).cbrt();
+    assert!((o.lipschitz / 300.0 - 1.0).abs() < 1e-12, "L = d_rate_max: {}", o.lipschitz);
+    let bandwidth = (300.0 / (q / 12f64.sqrt())).cbrt();
     assert!((o.bandwidth / bandwidth - 1.0).abs() < 1e-12);
-    assert!((d.pole - bandwidth / 3.0).abs() < 1e-9 * bandwidth);
+    assert!((d.pole - bandwidth / 6.0).abs() < 1e-9 * bandwidth && d.pole < 40.0);
+    // Under estimated states the layer's noise gain chi_hat_max / phi is at most gamma / 4.
+    let (Switching::Saturation { phi }, Adaptation::Adaptive { guard, .. }) =
+        (d.config.switching, d.config.adaptation)
+    else {
+        panic!("saturation and the adaptive gain")
+    };
+    assert!(
+        (guard.max.expect("bounded") / phi - d.config.gains.gamma / 4.0).abs() < 1e-9 * d.config.gains.gamma
+    );
     // The motor is open-loop stable: a warm-up of 3 / bandwidth, at most 50 ms.
     assert!((o.warmup - (3.0 / bandwidth).min(0.05)).abs() < 1e-15);
 }
@@ -166,13 +175,14 @@ fn an_unstable_plant_starts_from_its_feedforward_without_warmup() {
     let u0 = -g / model(0.0105).b;
     assert!((d.config.u0 - u0).abs() < 1e-15 * u0);
     assert_eq!(d.observer.expect("an observer").warmup, 0.0);
-    // The poles are at least twice the model's unstable rate sqrt(db/dx1 u*) = sqrt(2 (g - x1d'') / x1d),
-    // largest at the smallest gap, and the observer keeps up with them: L = eps (3 p0)^3.
+    // The model's unstable rate sqrt(db/dx1 u*) = sqrt(2 (g - x1d'') / x1d), largest at the smallest
+    // gap; the poles cannot reach it within |p| dt <= 0.04 and stop there, the observer at six
+    // times them: L = eps (6 p0)^3.
     let rate = (2.0 * (g - 0.008) / 0.008f64).sqrt();
     assert!((d.unstable_rate / rate - 1.0).abs() < 1e-6, "{} vs {rate}", d.unstable_rate);
-    assert!((d.pole / (2.0 * d.unstable_rate) - 1.0).abs() < 1e-15);
+    assert!(rate > 40.0 && (d.pole - 40.0).abs() < 1e-12);
     let o = d.observer.expect("an observer");
-    assert!((o.lipschitz / (1e-5 / 12f64.sqrt() * (3.0 * d.pole).powi(3)) - 1.0).abs() < 1e-12);
+    assert!((o.lipschitz / (1e-5 / 12f64.sqrt() * (6.0 * d.pole).powi(3)) - 1.0).abs() < 1e-12);
 }
 
 #[test]

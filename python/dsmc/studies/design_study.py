@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from dsmc._dsmc import Controller, metrics, simulate
+from dsmc._dsmc import Controller, simulate
 from dsmc.design import design, reference_values
 from dsmc.errors import DsmcError
 from dsmc.estimators import Observer
@@ -97,7 +97,7 @@ def disturbance_bounds(case: Case, settings: StudySettings) -> tuple[float, floa
 def _row(case: Case, sim: Any, u_star_tv: float, settings: StudySettings) -> dict[str, float]:
     late = sim.t >= settings.after
     error = sim.x[:, 0] - sim.reference[:, 0]
-    tv = metrics(sim.t, error, sim.u, after=settings.after).total_variation_u
+    tv = float(np.sum(np.abs(np.diff(sim.u[late]))))
     return {
         "max_abs_error_after_2s": float(np.max(np.abs(error[late]))),
         "max_abs_error_after_2s_relative": float(np.max(np.abs(error[late]))) / case.reference.amplitude,

@@ -6,13 +6,13 @@
 //! 1. The actuator. Tracking the reference against a worst disturbance asks, at each point k of
 //!    the reference, for |u| = (|x1d'' - f| + d_max) / |b| (eq. 2 solved for u). The largest must
 //!    fit inside [`USABLE_SHARE`] of the output limit, or [`DesignError::Actuator`] names the point.
-//! 2. The poles. |p0| dt <= 0.1 (ten samples per time constant). With the position alone, also
-//!    p0 <= w_o / 3, w_o = (L / eps)^(1/3) the bandwidth of the order-2 observer under a position
-//!    noise eps (the accuracy of a homogeneous differentiator of order n is L^(i/(n+1))
-//!    eps^((n+1-i)/(n+1)) on the i-th derivative: (L / eps)^(1/(n+1)) is its rate), with
-//!    L = 2 d_rate_max. But never below twice the model's open-loop unstable rate
-//!    sqrt(df/dx1 + db/dx1 u*) (along the reference and at the start): there L is raised to
-//!    eps (3 p0)^3 (still a bound on |d'|, only noisier) so that the observer keeps up.
+//! 2. The poles. |p0| dt <= 0.1 (ten samples per time constant). With the position alone, a sixth
+//!    of w_o = (L / eps)^(1/3), the bandwidth of the order-2 observer for L = d_rate_max under a
+//!    position noise eps (the accuracy of a homogeneous differentiator of order n is L^(i/(n+1))
+//!    eps^((n+1-i)/(n+1)) on the i-th derivative: (L / eps)^(1/(n+1)) is its rate), within
+//!    |p0| dt <= 0.04 (the estimates lag the samples), but not below the model's open-loop unstable
+//!    rate sqrt(df/dx1 + db/dx1 u*) (along the reference and at the start); there L is raised to
+//!    eps (6 p0)^3 (still a bound on |d'|, only noisier) so that the observer keeps up.
 //!    The error pole -g1/g2 and both sigma poles (eq. 4, 11) at -p0; the reaching rate
 //!    gamma = min(2.5 p0, 0.2 / dt) (gamma dt <= 0.2 keeps the explicit update faithful).
 //! 3. u0 = (x1d''(t0) - f(x0)) / b(x0), clamped to the usable limit: the model's feedforward at the
@@ -23,7 +23,9 @@
 //! 5. The switching term. lambda = (kp g2 + kd g1) d_max + kd g2 d_rate_max (eq. 14); the
 //!    recommended guard, chi^ <= 2 lambda and leakage 1 / (5 period); the boundary layer
 //!    phi = 1.5 chi_hat_max dt / (2 - gamma dt), with the sampled-layer rule
-//!    phi > chi_hat_max dt / (2 - gamma dt) met with 50 % margin; psi = gamma / t_a with the
+//!    phi > chi_hat_max dt / (2 - gamma dt) met with 50 % margin, and with the position alone at
+//!    least 4 chi_hat_max / gamma (inside the layer chi^ / phi multiplies sigma's noise: no more than
+//!    a quarter of gamma); psi = gamma / t_a with the
 //!    catch-up time t_a = min(1 s, period / 4), at least 5 / gamma.
 //! 6. With the position alone: the order-2 observer (it differentiates only what the model does
 //!    not explain) with the L of rule 2, filtering 1 under noise (0 without); a warm-up of 3 / w_o
@@ -45,6 +47,9 @@ pub const USABLE_SHARE: f64 = 0.9;
 
 /// |p0| dt: ten samples per time constant.
 pub const POLE_TIMES_DT: f64 = 0.1;
+
+/// |p0| dt with the position alone: the estimates lag the samples.
+pub const POSITION_POLE_TIMES_DT: f64 = 0.04;
 
 /// gamma dt at most (docs/tuning.md, section 2).
 pub const REACHING_TIMES_DT: f64 = 0.2;
@@ -103,7 +108,7 @@ pub struct Task<R> {
 pub struct ObserverDesign<R> {
     /// The order, 2: x2 and d estimated, x2' = f + b u + d^.
     pub order: usize,
-    /// L >= |d'| (2 d_rate_max).
+    /// L >= |d'| (d_rate_max, or more where the poles must be faster).
     pub lipschitz: R,
     /// The filtering order: 1 under noise, 0 without.
     pub filtering: usize,
@@ -134,8 +139,7 @@ pub struct Design<R> {
     /// The bound lambda on |Lambda| of eq. (14) the switching term is sized for.
     pub lambda_bound: R,
     /// sqrt(max(0, df/dx1 + db/dx1 u*)), the largest along the reference and at the start (1/s):
-    /// the model's open-loop unstable rate; the poles are at least twice it (or at the sample rate's
-    /// limit).
+    /// the model's open-loop unstable rate; position-only poles are not slower.
     pub unstable_rate: R,
 }
 
@@ -257,8 +261,9 @@ impl<R: Real> Config<R> {
         }
         let u0 = ((first.reference.r2 - start.f) / start.b).clamp(-usable, usable);
 
-        // 2. The poles: as fast as the sample rate allows, with the position alone as fast as the
-        // observer for |d'| allows, but at least twice the model's open-loop unstable rate.
+        // 2. The poles: as fast as the sample rate allows. With the position alone, a sixth of the
+        // observer's bandwidth for L = d_rate_max, within |p| dt <= 0.04, but not slower than the
+        // model's open-loop unstable rate sqrt(df/dx1 + db/dx1 u*).
         let fastest = lit::<R>(POLE_TIMES_DT) / dt;
         let mut stiffness = start.df_dx1 + start.db_dx1 * u0;
         for point in points {
@@ -266,16 +271,18 @@ impl<R: Real> Config<R> {
             stiffness = stiffness.max(m.df_dx1 + m.db_dx1 * (point.reference.r2 - m.f) / m.b);
         }
         let unstable_rate = stiffness.max(R::zero()).sqrt();
-        let slowest = (lit::<R>(2.0) * unstable_rate).min(fastest);
-        let rate_bound = lit::<R>(2.0) * d_rate_max.max(lit::<R>(1e-3) * d_max);
+        let rate_bound = d_rate_max.max(lit::<R>(1e-3) * d_max);
         let (pole, lipschitz, bandwidth) = match noise {
             Some(eps) if eps > R::zero() => {
-                let pole = ((rate_bound / eps).fast_cbrt() / lit::<R>(3.0)).clamp(slowest, fastest);
-                // L >= |d'| may be raised (it stays a bound): the observer at three times the poles.
-                let lipschitz = rate_bound.max(eps * (lit::<R>(3.0) * pole).powi(3));
+                let fastest = lit::<R>(POSITION_POLE_TIMES_DT) / dt;
+                let pole = ((rate_bound / eps).fast_cbrt() / lit::<R>(6.0))
+                    .clamp(unstable_rate.min(fastest), fastest);
+                // L >= |d'| may be raised (it stays a bound): the observer at six times the poles.
+                let lipschitz = rate_bound.max(eps * (lit::<R>(6.0) * pole).powi(3));
                 (pole, lipschitz, Some((lipschitz / eps).fast_cbrt()))
             }
-            _ => (fastest, rate_bound, None),
+            Some(_) => (lit::<R>(POSITION_POLE_TIMES_DT) / dt, rate_bound, None),
+            None => (fastest, rate_bound, None),
         };
         let gamma = (lit::<R>(2.5) * pole).min(lit::<R>(REACHING_TIMES_DT) / dt);
         let gains = Gains::design(
@@ -296,7 +303,9 @@ impl<R: Real> Config<R> {
         let lambda_bound = gains.lambda_bound(d_max, d_rate_max);
         let guard = DriftGuard::recommended_for(&gains, d_max, d_rate_max, period)?;
         let chi_hat_max = lit::<R>(2.0) * lambda_bound;
-        let phi = lit::<R>(1.5) * chi_hat_max * dt / (lit::<R>(2.0) - gamma * dt);
+        let sampled = lit::<R>(1.5) * chi_hat_max * dt / (lit::<R>(2.0) - gamma * dt);
+        // Under estimated states the layer's gain chi^ / phi is a noise gain: at most gamma / 4.
+        let phi = if noise.is_some() { sampled.max(lit::<R>(4.0) * chi_hat_max / gamma) } else { sampled };
         let catch_up = R::one().min(period / lit::<R>(4.0)).max(lit::<R>(5.0) / gamma);
         let config = Config {
             gains,
