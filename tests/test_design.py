@@ -50,8 +50,9 @@ def rules(case, sensors: str, d_max: float, d_rate_max: float, dt: float = 1e-3)
     noise = case.quantum / math.sqrt(12.0) if sensors == "position" else None
     if noise:
         fastest = 0.04 / dt
-        pole = min(max(np.cbrt(rate_bound / noise) / 6.0, min(unstable, fastest)), fastest)
-        lipschitz = max(rate_bound, noise * (6 * pole) ** 3)
+        natural = np.cbrt(rate_bound / noise) / 6.0
+        pole = min(max(natural, min(unstable, fastest)), fastest)
+        lipschitz = noise * (6 * pole) ** 3 if pole > natural else rate_bound
     else:
         pole, lipschitz = 0.1 / dt, rate_bound
     gamma = min(2.5 * pole, 0.2 / dt)

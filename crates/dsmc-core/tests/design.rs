@@ -130,7 +130,7 @@ fn position_sensors_choose_the_observer_and_slow_the_poles_for_it() {
     let d = Config::design(&task, &points).expect("fits");
     let o = d.observer.expect("an observer");
     assert_eq!((o.order, o.filtering), (2, 1));
-    assert!((o.lipschitz / 300.0 - 1.0).abs() < 1e-12, "L = d_rate_max: {}", o.lipschitz);
+    assert_eq!(o.lipschitz, 300.0, "L = d_rate_max");
     let bandwidth = (300.0 / (q / 12f64.sqrt())).cbrt();
     assert!((o.bandwidth / bandwidth - 1.0).abs() < 1e-12);
     assert!((d.pole - bandwidth / 6.0).abs() < 1e-9 * bandwidth && d.pole < 40.0);

@@ -275,10 +275,11 @@ impl<R: Real> Config<R> {
         let (pole, lipschitz, bandwidth) = match noise {
             Some(eps) if eps > R::zero() => {
                 let fastest = lit::<R>(POSITION_POLE_TIMES_DT) / dt;
-                let pole = ((rate_bound / eps).fast_cbrt() / lit::<R>(6.0))
-                    .clamp(unstable_rate.min(fastest), fastest);
+                let natural = (rate_bound / eps).fast_cbrt() / lit::<R>(6.0);
+                let pole = natural.clamp(unstable_rate.min(fastest), fastest);
                 // L >= |d'| may be raised (it stays a bound): the observer at six times the poles.
-                let lipschitz = rate_bound.max(eps * (lit::<R>(6.0) * pole).powi(3));
+                let lipschitz =
+                    if pole > natural { eps * (lit::<R>(6.0) * pole).powi(3) } else { rate_bound };
                 (pole, lipschitz, Some((lipschitz / eps).fast_cbrt()))
             }
             Some(_) => (lit::<R>(POSITION_POLE_TIMES_DT) / dt, rate_bound, None),
