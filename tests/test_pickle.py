@@ -142,6 +142,10 @@ def examples():
         dsmc.Space: [space("paper"), space("super_twisting").with_bounds(alpha=(1.0, 50.0)).with_fixed(output_limit=20.0)],
         dsmc.RobustCost: [dsmc.RobustCost(), dsmc.RobustCost(quantile=0.95, tolerance=5e-3, chattering_weight=1.0)],
         dsmc.TuneResult: [tuned],
+        dsmc.Design: [
+            dsmc.design(PENDULUM, dt=DT, output_limit=50.0, reference=SINE, x0=(0.5, -1.0), d_max=1.2, d_rate_max=1.6,
+                        check=False),
+        ],
         dsmc.Controller: [
             dsmc.Controller(),
             controller,

@@ -125,18 +125,23 @@ def test_a_python_plant_exception_is_raised_again(mode, method, exception, messa
 
 
 def test_simulate_checks_a_python_plants_model_once(monkeypatch):
-    """simulate hands a Python plant to dsmc.modeling.check_model once, at (t0, x0), before the
-    run (the check warns where the partials disagree with finite differences); check_model=False
-    skips it, and the built-in pendulum is never checked."""
+    """simulate hands a Python plant to dsmc.modeling.check_model at (t0, x0) before each run,
+    and after its first run with that plant object at states along the run and beside the
+    reference (the check warns where the partials disagree with finite differences);
+    check_model=False skips both, and the built-in pendulum is never checked."""
     calls = []
     monkeypatch.setattr(dsmc.modeling, "check_model", lambda plant, t, states: calls.append((plant, t, states)))
     plant = Delegating()
     dsmc.simulate(dsmc.Controller(), plant, dsmc.Sine.paper(), X0, horizon=0.01, dt=1e-3, t0=0.25)
-    assert len(calls) == 1 and calls[0][0] is plant
+    assert len(calls) == 2 and calls[0][0] is plant and calls[1][0] is plant
     assert list(calls[0][1]) == [0.25] and [tuple(x) for x in calls[0][2]] == [X0]
+    # Along the run: its 11 samples (fewer than 16) and 8 states beside the reference.
+    assert len(calls[1][2]) == 11 + 8 and tuple(calls[1][2][0]) == X0
+    dsmc.simulate(dsmc.Controller(), plant, dsmc.Sine.paper(), X0, horizon=0.01, dt=1e-3)
+    assert len(calls) == 3  # x0 again, the run not again
     dsmc.simulate(dsmc.Controller(), plant, dsmc.Sine.paper(), X0, horizon=0.01, dt=1e-3, check_model=False)
     dsmc.simulate(dsmc.Controller(), PENDULUM, dsmc.Sine.paper(), X0, horizon=0.01, dt=1e-3)
-    assert len(calls) == 1
+    assert len(calls) == 3
 
     def refuse(plant, t, states):
         raise ValueError("df_dx1 disagrees")

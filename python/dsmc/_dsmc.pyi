@@ -1307,22 +1307,6 @@ def sweep_local(
     (controllers, plants) arrays with completed and errors; plant j draws its noise from
     seed + seed_offset + j."""
 
-def _design(
-    points: _Vector,
-    times: _Vector,
-    x0: _Vector,
-    start_model: _Vector,
-    *,
-    dt: float,
-    output_limit: float,
-    d_max: float,
-    d_rate_max: float,
-    period: float,
-    noise: float | None = None,
-) -> tuple[Controller, dict[str, object]]:
-    """dsmc-core's Config::design on arrays (12 values per point: the reference's four, then the
-    model's eight at (x1d, x1d', t)): the engine of dsmc.design."""
-
 # Position-only control (issue 10) ---------------------------------------------------------------
 
 class Estimator:

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -93,19 +93,20 @@ class _Disturbed:
         return m.f + m.b * u + self._d_max * math.sin(self._omega * t)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Design:
     """What ``dsmc.design`` chose: ``controller`` (a ready ``dsmc.Controller``), ``estimator`` (a
     ready ``dsmc.Estimator`` for ``sensors="position"``, else None), ``warmup`` (seconds, for
-    ``simulate(..., warmup=)``, or None), and the task and the numbers behind each choice
-    (``choices``); ``report()`` says it all in words, ``as_dict()`` as data."""
+    ``simulate(..., warmup=)``, or None), the task and the numbers behind each choice
+    (``choices``), and ``check``, the nominal model's run with the disturbance at its bounds (None
+    with ``check=False``); ``report()`` says it all in words, ``as_dict()`` as data."""
 
     controller: Controller
     estimator: Estimator | None
     warmup: float | None
     task: Mapping[str, Any]
     choices: Mapping[str, Any]
-    check: Mapping[str, float] | None = field(default=None)
+    check: Mapping[str, float] | None
 
     def as_dict(self) -> dict[str, Any]:
         """The task, the controller's settings, the choices' numbers and the check, JSON-ready."""
@@ -272,7 +273,7 @@ def design(
         "d_rate_max_default": rate_default, "period": period, "horizon": horizon, "x0": list(x),
         "sensors": sensors, "position_noise": position_noise,
     }
-    result = Design(controller, estimator, warmup, task, choices)
+    result = Design(controller, estimator, warmup, task, choices, None)
     if not check:
         return result
     return Design(controller, estimator, warmup, task, choices,

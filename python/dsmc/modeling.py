@@ -9,7 +9,10 @@ shows as a worse tracking error. This module removes the trap in two ways:
   all six partials, ``acceleration(t, x, u)`` the true acceleration with the disturbance ``d``.
   ``model_from_multi`` is the same for N coupled channels (``dsmc.MultiModel``).
 * ``check_model(plant, t, states)`` compares any plant's partials with central differences of
-  its own f and b and warns, naming the partial, when one is off.
+  its own f and b and warns, naming the partial, when one is off. ``simulate`` runs it on a Python
+  plant at x(0) before each run and, after the first run with that plant object, at 24 states
+  (16 along the run's trajectory, 8 beside the reference; ``check_along_run``, 312 ``model`` calls),
+  so that a partial right at the start and wrong where the plant goes is caught.
 
 How the partials are computed
 -----------------------------
@@ -67,6 +70,7 @@ __all__ = [
     "ModelCheck",
     "PartialCheck",
     "Point",
+    "check_along_run",
     "check_model",
     "central_difference_error",
     "model_from",
