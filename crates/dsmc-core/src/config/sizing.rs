@@ -1,7 +1,7 @@
 //! [`Config::design`]: the whole controller sized from the model along the reference, the sample
 //! time, the actuator's limit and bounds on the disturbance; the rules of docs/tuning.md made code.
 //!
-//! With e = x1 - x1d and every pole at -p0 (g2 = kd = 1, so s is in [e]/s and sigma in [e]/s^2):
+//! With e = x1 - x1d and every pole at -p0 (g2 = kd = 1, so s is in (x1 unit)/s and sigma in (x1 unit)/s^2):
 //!
 //! 1. The actuator. Tracking the reference against a worst disturbance asks, at each point k of
 //!    the reference, for |u| = (|x1d'' - f| + d_max) / |b| (eq. 2 solved for u). The largest must
@@ -76,7 +76,7 @@ pub enum Sensors<R> {
     /// x1 alone, with a noise of this standard deviation (0: exact; an encoder of step q has
     /// q / sqrt(12)): x2 and x2' come from an observer.
     Position {
-        /// The standard deviation of the position measurement, >= 0, in [e].
+        /// The standard deviation of the position measurement, >= 0, in the unit of x1.
         noise: R,
     },
 }
@@ -88,9 +88,9 @@ pub struct Task<R> {
     pub dt: R,
     /// The actuator's limit |u| <= output_limit (> 0), in u's unit.
     pub output_limit: R,
-    /// A bound on |d| >= 0, the model's error in x2'' units ([e]/s^2).
+    /// A bound on |d| >= 0, the model's error in x2'' units ((x1 unit)/s^2).
     pub d_max: R,
-    /// A bound on |d'| >= 0 ([e]/s^3); d_max and d_rate_max are not both 0.
+    /// A bound on |d'| >= 0 ((x1 unit)/s^3); d_max and d_rate_max are not both 0.
     pub d_rate_max: R,
     /// The longest period (s, > 0) the disturbance follows: the reference's period, or the length
     /// of the run for a reference that does not repeat.
@@ -132,9 +132,9 @@ pub struct Design<R> {
     pub required_input: R,
     /// The index of the point where it is largest.
     pub required_at: usize,
-    /// The acceleration left for the transient, min_k (0.9 u_max |b| - |x1d'' - f| - d_max), [e]/s^2.
+    /// The acceleration left for the transient, min_k (0.9 u_max |b| - |x1d'' - f| - d_max), (x1 unit)/s^2.
     pub transient_headroom: R,
-    /// max |l''| over [0, T] at the chosen T, [e]/s^2.
+    /// max |l''| over [0, T] at the chosen T, (x1 unit)/s^2.
     pub transient_peak: R,
     /// The bound lambda on |Lambda| of eq. (14) the switching term is sized for.
     pub lambda_bound: R,
@@ -161,7 +161,7 @@ pub enum DesignError<R> {
         usable: R,
     },
     /// No T up to [`MAX_TERMINAL_TIME_FACTOR`] times the shortest fits the transient the start asks
-    /// for (`peak`, [e]/s^2, at that longest T) in the acceleration left (`headroom`).
+    /// for (`peak`, (x1 unit)/s^2, at that longest T) in the acceleration left (`headroom`).
     Transient {
         /// max |l''| at the longest T tried.
         peak: R,
