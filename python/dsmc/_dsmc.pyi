@@ -373,7 +373,9 @@ class Controller:
         """One sample: the law at x (the position x1 alone with an estimator, which this steps
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
-        first time a step uses it, unless check_model=False. On error nothing changes."""
+        first time a step uses it, unless check_model=False. On error nothing changes. Warns
+        once (UserWarning) when the output limit held u in more than 5 % of the steps after the
+        first second."""
     def begin(
         self,
         t: float,

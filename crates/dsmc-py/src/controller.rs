@@ -114,7 +114,8 @@ impl PyController {
     /// step uses it (a UserWarning naming a partial that is off) unless check_model=False.
     /// `acceleration`: the measured x2', or None to use the nominal f + b u. The first call, and the first after retarget, reconfigure or start_from, fits the
     /// terminal function (s = s' = sigma = 0 there). On any error neither the controller nor the
-    /// estimator changes.
+    /// estimator changes. Once the steps span two seconds, a UserWarning says (once per controller,
+    /// until reset) when the output limit held u in more than 5 % of the steps after the first.
     #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true))]
     #[allow(clippy::too_many_arguments)]
     fn step(
