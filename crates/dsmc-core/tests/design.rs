@@ -261,3 +261,79 @@ fn dual_numbers_give_the_partials_design_reads() {
     let exact = (-1.0e-3 - 0.02 / 0.05 * sech2) / 2.0e-3;
     assert!((m.df_dx2 - exact).abs() < 1e-12 * exact.abs().max(1.0));
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn task_and_points() -> impl Strategy<Value = (Task<f64>, Vec<DesignPoint<f64>>)> {
+        let point = (
+            -10.0..10.0f64,
+            -50.0..50.0f64,
+            prop_oneof![-20.0..-0.1f64, 0.1..20.0f64],
+            -50.0..50.0f64,
+            -5.0..5.0f64,
+        )
+            .prop_map(|(r2, f, b, df_dx1, db_dx1)| DesignPoint {
+                reference: ReferenceValues { r: 0.1 * r2, r1: 0.3 * r2, r2, r3: -r2 },
+                model: Model { f, b, df_dx1, db_dx1, ..Model::default() },
+            });
+        (
+            1e-4..1e-2f64,
+            0.1..100.0f64,
+            0.0..20.0f64,
+            0.0..200.0f64,
+            prop::collection::vec(point, 1..32),
+            (-1.0..1.0f64, -1.0..1.0f64),
+            prop_oneof![Just(None), (0.0..1e-2f64).prop_map(Some)],
+        )
+            .prop_map(|(dt, output_limit, d_max, d_rate_max, points, x0, noise)| {
+                let start_model = points[0].model;
+                let task = Task {
+                    dt,
+                    output_limit,
+                    d_max,
+                    d_rate_max: d_rate_max + 1e-3,
+                    period: 2.0,
+                    x0: [x0.0, x0.1],
+                    start_model,
+                    sensors: noise.map_or(Sensors::State, |noise| Sensors::Position { noise }),
+                };
+                (task, points)
+            })
+    }
+
+    proptest! {
+        /// Any task: a valid configuration that keeps the rules, or an error that names why.
+        #[test]
+        fn a_design_keeps_its_rules_or_says_why((task, points) in task_and_points()) {
+            match Config::design(&task, &points) {
+                Ok(d) => {
+                    let c = d.config;
+                    prop_assert!(c.validate().is_ok());
+                    prop_assert!(d.required_input <= 0.9 * task.output_limit);
+                    prop_assert!(d.transient_peak <= d.transient_headroom);
+                    prop_assert!(d.pole * task.dt <= 0.1 * (1.0 + 1e-12));
+                    prop_assert!(c.gains.gamma * task.dt <= 0.2 * (1.0 + 1e-12));
+                    prop_assert!(c.u0.abs() <= 0.9 * task.output_limit);
+                    let (Switching::Saturation { phi }, Adaptation::Adaptive { guard, .. }) = (c.switching, c.adaptation) else {
+                        return Err(TestCaseError::fail("saturation and an adaptive gain"));
+                    };
+                    let chi_hat_max = guard.max.unwrap_or(f64::INFINITY);
+                    prop_assert!(phi > chi_hat_max * task.dt / (2.0 - c.gains.gamma * task.dt));
+                    prop_assert_eq!(d.observer.is_some(), matches!(task.sensors, Sensors::Position { .. }));
+                }
+                Err(DesignError::Actuator { usable, .. }) => {
+                    // Some point needs more than 90 % of the limit gives, by hand.
+                    let fits = points
+                        .iter()
+                        .all(|p| (p.reference.r2 - p.model.f).abs() + task.d_max < usable * p.model.b.abs());
+                    prop_assert!(!fits);
+                }
+                Err(DesignError::Transient { peak, headroom }) => prop_assert!(peak > headroom),
+                Err(DesignError::Input(_)) => {}
+                Err(DesignError::NoPoints) => prop_assert!(false, "points were given"),
+            }
+        }
+    }
+}
