@@ -17,7 +17,7 @@ WRITTEN = ("paper", "arm", "compare", "robustness")
 
 def test_the_registry_lists_the_studies_in_order():
     assert studies.NAMES == (
-        "paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "design_study"
+        "paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "mujoco", "design_study"
     )
     names = [m.NAME.replace("-", "_") for m in studies.available()]
     assert names[: len(WRITTEN)] == list(WRITTEN)  # the others follow once written
@@ -37,7 +37,7 @@ def test_a_study_not_written_yet_is_skipped(monkeypatch):
     monkeypatch.setattr(studies, "NAMES", ("paper", "not_written_yet"))
     assert studies.load("not_written_yet") is None
     assert [m.NAME for m in studies.available()] == ["paper"]
-    assert list(cli_commands()) == ["paper"]
+    assert list(cli_commands()) == ["paper", "tuner"]  # the tuner, a server, follows the studies
 
 
 def test_a_study_that_fails_to_import_is_reported_not_skipped(monkeypatch, tmp_path):
