@@ -397,7 +397,6 @@ TUNER_RUST_QUERY = "switching=sign&chi_hat_max=20&leakage=0.05&output_limit=5"
 # Design and tune -----------------------------------------------------------------------------------
 
 
-@pytest.mark.skipif(not hasattr(dsmc, "design"), reason="dsmc.design is issue 20's (the lead removes this skip)")
 def test_design_fills_the_controls_with_the_designed_controller(tuner):
     status, answer = tuner.json("/api/design?output_limit=20", method="POST")
     assert status == 200, answer
@@ -411,7 +410,7 @@ def test_design_fills_the_controls_with_the_designed_controller(tuner):
 
 
 def test_the_design_button_passes_the_setting_and_shows_what_comes_back(tuner, monkeypatch):
-    """The button's wiring against dsmc.design's interface (issue 20), with a stand-in design."""
+    """The button's wiring against dsmc.design's interface, with a stand-in design."""
     calls = []
 
     class Design:
@@ -427,7 +426,7 @@ def test_the_design_button_passes_the_setting_and_shows_what_comes_back(tuner, m
         calls.append((model, keywords))
         return Design()
 
-    monkeypatch.setattr(dsmc, "design", design, raising=False)
+    monkeypatch.setattr(dsmc, "design", design)
     status, answer = tuner.json("/api/design?output_limit=20&dt=2e-3&sensors=observer&noise=1e-3", method="POST")
     assert status == 200, answer
     (model, keywords), = calls

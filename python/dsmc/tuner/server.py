@@ -217,7 +217,7 @@ class Handler(BaseHTTPRequestHandler):
         study = self.server.study
         self._json(_json_ready({
             "plant": study.spec, "units": study.units, "settings": [s.as_dict() for s in SETTINGS],
-            "values": defaults(study), "design": hasattr(dsmc, "design"), "tune": TuneJob.available(),
+            "values": defaults(study), "tune": TuneJob.available(),
         }))
 
     def _export(self, query: dict[str, str]) -> None:
@@ -230,9 +230,6 @@ class Handler(BaseHTTPRequestHandler):
         self._send(200, code.encode(), "text/plain; charset=utf-8")
 
     def _design(self, query: dict[str, str]) -> None:
-        if not hasattr(dsmc, "design"):
-            self._error(HTTPStatus.NOT_IMPLEMENTED, "this dsmc has no dsmc.design")
-            return
         study = self.server.study
         spec = build(study, parse(query))
         self._json(_json_ready(designed_settings(study, spec)))

@@ -402,8 +402,6 @@ async function init() {
   tuner.units = info.units;
   tuner.canTune = info.tune;
   $("plant-name").textContent = `— plant: ${info.plant}`;
-  $("design").disabled = !info.design;
-  if (!info.design) $("design").title = "this dsmc has no dsmc.design";
   if (!info.tune) $("tune").title = "dsmc.tune needs the optional package cma: pip install 'dsmc[tune]'";
   tuneButtons(false);
   buildControls();
