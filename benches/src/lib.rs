@@ -103,6 +103,7 @@ mod tests {
             mode: Mode::Sampled { plant_substeps: 1 },
             acceleration: AccelerationSource::Measured,
             divergence_bound: 1e6,
+            actuator: dsmc_core::Actuator::ideal(),
         };
         let mut k = 0;
         simulate(&mut controller, &InvertedPendulum::paper(), &Sine::paper(), X0, &sim, |s| {

@@ -43,6 +43,7 @@ fn run<R: Real + Into<f64>>(config: Config<R>, steps: usize) -> Vec<[f64; 3]> {
         mode: Mode::Sampled { plant_substeps: 1 },
         acceleration: AccelerationSource::Measured,
         divergence_bound: c(1e6),
+        actuator: dsmc_core::Actuator::ideal(),
     };
     let mut out = Vec::with_capacity(steps + 1);
     simulate(&mut controller, &InvertedPendulum::paper(), &Sine::paper(), X0.map(c), &sim, |s| {

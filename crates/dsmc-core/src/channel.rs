@@ -3,7 +3,7 @@
 
 use crate::manifold::{Errors, pid_manifold, surface, surface_rate};
 use crate::real::signed_power;
-use crate::{Adaptation, Config, Output, Real, TerminalValues};
+use crate::{Adaptation, Config, Discretization, Output, Real, TerminalValues};
 
 /// One channel's signals at an instant.
 #[derive(Clone, Copy, Debug)]
@@ -32,18 +32,27 @@ pub(crate) struct ChannelTerms<R> {
     pub equivalent: R,
     /// (kappa |sigma|^eta sgn(sigma) + gamma sigma) / (kd g2).
     pub reaching: R,
-    /// chi sw(sigma) / (kd g2).
+    /// chi sw(sigma) / (kd g2), or chi v / (kd g2) with v the implicit switching value.
     pub switching: R,
 }
 
 /// Eq. (4), (11), (16) and the braces of (13) for one channel, as derived in docs/derivation.md:
 /// kd [g1 (f + B u - x1d'' - l'') + g2 (f' + B' u - x1d''' - l''')], not the printed x2d' and l''.
-/// Cost: about 50 flops, one `powf`, one division (two inside the boundary layer).
+///
+/// `dt` is the sample period of a sampled step (`None` in continuous time). With it and
+/// [`Discretization::Implicit`], sw(sigma) is replaced by the implicit value v of
+/// [`crate::Switching::implicit`]: under the law, sigma' = -(kappa |sigma|^eta sgn(sigma) + gamma
+/// sigma) - chi sw(sigma) on the model (d = 0), so the implicit Euler step is
+/// sigma_next = w - dt chi v with w = sigma - dt (kappa |sigma|^eta sgn(sigma) + gamma sigma) and
+/// v in sw(sigma_next): the reaching terms explicit, the set-valued term implicit (Acary and
+/// Brogliato 2010).
+/// Cost: about 50 flops, one `powf`, one division (two inside the boundary layer, or implicit).
 #[inline(always)]
 pub(crate) fn channel_terms<R: Real>(
     config: &Config<R>,
     l: TerminalValues<R>,
     c: &ChannelInputs<R>,
+    dt: Option<R>,
 ) -> ChannelTerms<R> {
     let g = &config.gains;
     let s = surface(g.g1, g.g2, &c.errors, &l);
@@ -53,19 +62,28 @@ pub(crate) fn channel_terms<R: Real>(
     let s_dot_nominal = surface_rate(g.g1, g.g2, &nominal, &l);
     let s_ddot_nominal = g.g1 * (c.nominal_e2 - l.l2) + g.g2 * (c.nominal_e3 - l.l3);
     let scale = R::one() / (g.kd * g.g2);
+    let reaching = g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma;
+    let switched = match (config.discretization, dt) {
+        (Discretization::Implicit, Some(dt)) => {
+            config.switching.implicit(sigma - dt * reaching, dt * c.chi_hat)
+        }
+        _ => config.switching.apply(sigma),
+    };
     ChannelTerms {
         terminal: l,
         s,
         s_dot,
         sigma,
         equivalent: (g.kp * s_dot_nominal + g.ki * s + g.kd * s_ddot_nominal) * scale,
-        reaching: (g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma) * scale,
-        switching: c.chi_hat * config.switching.apply(sigma) * scale,
+        reaching: reaching * scale,
+        switching: c.chi_hat * switched * scale,
     }
 }
 
 /// The channel's [`Output`] from its terms and its part of u' = -B^-1 (...): applies the output
-/// limit's anti-windup (u' and chi^' held at 0 while u pushes past the limit) and adaptation (22).
+/// limit's anti-windup (u' and chi^' held at 0 while u pushes past the limit), the rate limit (u'
+/// clipped to [-r, r], chi^' held at 0 while it is clipped) and adaptation (22); int(s) is held with
+/// chi^ through [`Output::saturated`].
 #[inline(always)]
 pub(crate) fn channel_output<R: Real>(
     config: &Config<R>,
@@ -77,9 +95,11 @@ pub(crate) fn channel_output<R: Real>(
 ) -> Output<R> {
     let [u_dot_equivalent, u_dot_reaching, u_dot_switching] = parts;
     let law = u_dot_equivalent + u_dot_reaching + u_dot_switching;
-    let saturated = config
+    let held = config
         .output_limit
         .is_some_and(|limit| (u >= limit && law > R::zero()) || (u <= -limit && law < R::zero()));
+    let slewed = config.rate_limit.map_or(law, |rate| law.clamp(-rate, rate));
+    let saturated = held || slewed != law;
     let chi_hat_dot = match config.adaptation {
         Adaptation::Adaptive { psi, chi_hat0, guard } if !saturated => {
             guard.rate(psi, t.sigma, c.chi_hat, chi_hat0)
@@ -88,7 +108,7 @@ pub(crate) fn channel_output<R: Real>(
     };
     Output {
         u,
-        u_dot: if saturated { R::zero() } else { law },
+        u_dot: if held { R::zero() } else { slewed },
         u_dot_equivalent,
         u_dot_reaching,
         u_dot_switching,

@@ -1,7 +1,7 @@
 //! What [`crate::simulate`] needs of a controller, so that the paper's controller and the baselines
 //! run through the same sampled and continuous paths.
 
-use crate::{Error, Measurement, Model, Output, Real, ReferenceValues};
+use crate::{Actuation, Error, Measurement, Model, Output, Real, ReferenceValues};
 
 /// Controller states integrated together with the plant in continuous mode (unused ones stay 0).
 pub type States<R> = [R; 3];
@@ -44,6 +44,24 @@ pub trait ControlLaw<R: Real>: Clone {
         model: &Model<R>,
         dt: R,
     ) -> Result<Output<R>, Error>;
+
+    /// [`ControlLaw::step`] told what the actuator did with the previous u (see
+    /// [`crate::Controller::step_actuated`]). The default takes [`Actuation::Commanded`] only and
+    /// refuses the others with [`Error::Unsupported`]: a law that does not implement the conditioning
+    /// must not pretend to.
+    fn step_actuated(
+        &mut self,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+        actuation: Actuation<R>,
+    ) -> Result<Output<R>, Error> {
+        match actuation {
+            Actuation::Commanded => self.step(m, reference, model, dt),
+            _ => Err(Error::Unsupported("an applied or saturated actuator report for this controller")),
+        }
+    }
 
     /// Fixes what the first instant decides (e.g. the terminal function); a no-op once running.
     fn begin(

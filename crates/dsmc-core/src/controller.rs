@@ -5,7 +5,7 @@ use crate::clock::Clock;
 use crate::control_law::{ControlLaw, Instant, States};
 use crate::error::{Error, positive};
 use crate::estimator::Estimator;
-use crate::law::{Measurement, Output, evaluate, initial_errors};
+use crate::law::{Measurement, Output, evaluate, evaluate_sampled, initial_errors};
 use crate::{Config, Model, Real, ReferenceValues, TerminalFunction};
 
 /// The controller's integrated states.
@@ -17,6 +17,22 @@ pub struct State<R> {
     pub integral_s: R,
     /// The switching gain chi^ (eq. 22), or the fixed chi.
     pub chi_hat: R,
+}
+
+/// What the actuator did with the control the controller asked for at its previous step, over the
+/// interval that just ended (see [`Controller::step_actuated`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Actuation<R> {
+    /// It applied the controller's own u.
+    #[default]
+    Commanded,
+    /// It applied this u instead: a downstream limiter, a safety override, a manual mode, a motor
+    /// driver's current limit.
+    Applied(R),
+    /// It held u at a limit the controller is not told of (the cheap form of `Applied`, for an
+    /// actuator that reports only a saturation flag): the controller treats its present u as an
+    /// output limit, |u| <= |u now|.
+    Saturated,
 }
 
 /// The terminal function fitted at the first step (or at the first step after a bumpless change),
@@ -126,6 +142,9 @@ impl<R: Real> Controller<R> {
     /// evaluated by the caller at its own clock: a Model (f, b and partials at this x) is all
     /// the controller needs of the plant. On any error the controller is left exactly as it was.
     /// Cost: one [`evaluate`] and about 15 flops (plus one terminal-function fit, ~20 flops, after a change).
+    ///
+    /// With [`crate::Discretization::Implicit`] the switching term is solved for the sample (see
+    /// [`crate::Switching::implicit`]); with a rate limit, |u(t + dt) - u(t)| <= rate_limit dt.
     pub fn step(
         &mut self,
         m: &Measurement<R>,
@@ -133,12 +152,63 @@ impl<R: Real> Controller<R> {
         model: &Model<R>,
         dt: R,
     ) -> Result<Output<R>, Error> {
+        self.step_actuated(m, reference, model, dt, Actuation::Commanded)
+    }
+
+    /// [`Controller::step`] told what the actuator did with the u of the previous step.
+    ///
+    /// - [`Actuation::Applied`]: the controller continues from the applied u (clamped to its output
+    ///   limit): u is reset to it before the law is evaluated, which is back-calculation of u with a
+    ///   tracking time constant of one sample. int(s) and chi^ are conditionally integrated: held
+    ///   (as at the output limit, [`Output::saturated`] set) while the applied u lies short of the
+    ///   controller's own in the direction the law pushes u, (u_own - u_applied) u' > 0, and
+    ///   integrated again at the first sample the actuator follows. Conditional integration, not
+    ///   back-calculation, because it is the rule the output and rate limits already apply to the
+    ///   same two states, and it has no tracking gain to tune: back-calculation would need a time
+    ///   constant for int(s) and one for chi^, whose right values depend on ki and psi. While the
+    ///   limit lasts, u itself steps one sample's u' dt past the applied value, so the condition
+    ///   keeps holding; after it, nothing has wound up, and the loop recovers as from a bumpless
+    ///   start. A quantizer's rounding is not a limit: pass the unquantized value, or
+    ///   [`Actuation::Commanded`].
+    /// - [`Actuation::Saturated`]: as an output limit at |u now|: u', int(s) and chi^ held while the
+    ///   law pushes |u| further, free as soon as it pulls u back.
+    ///
+    /// Errors: as [`Controller::step`], or a non-finite applied u; on any error the controller is
+    /// left as it was. Cost: as [`Controller::step`] and a few comparisons.
+    pub fn step_actuated(
+        &mut self,
+        m: &Measurement<R>,
+        reference: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+        actuation: Actuation<R>,
+    ) -> Result<Output<R>, Error> {
         positive(dt, "dt")?;
+        let own = self.state.u;
+        let start = match actuation {
+            Actuation::Applied(applied) => {
+                crate::error::finite(applied, "applied u")?;
+                State { u: self.config.clamp(applied), ..self.state }
+            }
+            Actuation::Commanded | Actuation::Saturated => self.state,
+        };
         // The usual case keeps its terminal function and moves only its clock; the first step after
         // a start or a change fits a new one (committed only if the step succeeds).
-        let (fit, state) = self.fitted(m, reference, model)?;
-        let mut out =
-            evaluate(&self.config, fit.terminal.eval(fit.clock.tau()), &state, m, reference, model)?;
+        let (fit, state) = self.fitted(start, m, reference, model)?;
+        let l = fit.terminal.eval(fit.clock.tau());
+        let mut out = evaluate_sampled(&self.config, l, &state, m, reference, model, Some(dt))?;
+        let held = match actuation {
+            Actuation::Commanded => false,
+            Actuation::Applied(_) => (own - state.u) * out.u_dot > R::zero(),
+            Actuation::Saturated => own * out.u_dot > R::zero(),
+        };
+        if held {
+            out.saturated = true;
+            out.chi_hat_dot = R::zero();
+            if actuation == Actuation::Saturated {
+                out.u_dot = R::zero();
+            }
+        }
         let next = self.config.advance(&state, &out, dt)?;
         self.state = next;
         self.fit = Some(Fit { clock: fit.clock.advanced(dt, self.config.terminal_time), ..fit });
@@ -188,20 +258,21 @@ impl<R: Real> Controller<R> {
         ControlLaw::rates(self, &projected, Instant { elapsed, segment_start: elapsed }, m, reference, model)
     }
 
-    /// The fit and the state a step at `m` starts from: the present ones, or a new fit with int(s)
-    /// restarting at 0 when the next step is to fit.
+    /// The fit and the state a step at `m` starts from `state`: the present fit, or a new one with
+    /// int(s) restarting at 0 when the next step is to fit.
     fn fitted(
         &self,
+        state: State<R>,
         m: &Measurement<R>,
         reference: &ReferenceValues<R>,
         model: &Model<R>,
     ) -> Result<(Fit<R>, State<R>), Error> {
         if let Some(fit) = self.fit {
-            return Ok((fit, self.state));
+            return Ok((fit, state));
         }
-        let [e0, e1, e2] = initial_errors(self.state.u, m, reference, model)?;
+        let [e0, e1, e2] = initial_errors(state.u, m, reference, model)?;
         let terminal = TerminalFunction::new(e0, e1, e2, self.config.terminal_time);
-        Ok((Fit { terminal, clock: Clock::zero() }, State { integral_s: R::zero(), ..self.state }))
+        Ok((Fit { terminal, clock: Clock::zero() }, State { integral_s: R::zero(), ..state }))
     }
 }
 
@@ -252,8 +323,19 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         Controller::step(self, m, r, model, dt)
     }
 
+    fn step_actuated(
+        &mut self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+        actuation: Actuation<R>,
+    ) -> Result<Output<R>, Error> {
+        Controller::step_actuated(self, m, r, model, dt, actuation)
+    }
+
     fn begin(&mut self, m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<(), Error> {
-        let (fit, state) = self.fitted(m, r, model)?;
+        let (fit, state) = self.fitted(self.state, m, r, model)?;
         (self.fit, self.state) = (Some(fit), state);
         Ok(())
     }

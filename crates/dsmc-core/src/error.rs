@@ -29,7 +29,8 @@ pub enum Error {
     IllConditionedInputGain,
     /// A continuous-time evaluation before [`crate::control_law::ControlLaw::begin`] fixed the start.
     NotStarted,
-    /// Measurement noise was asked of a continuous-time simulation; it needs sampled mode.
+    /// Measurement noise or an actuator model was asked of a continuous-time simulation; they need
+    /// sampled mode.
     NeedsSampledMode,
     /// Slices that must have one entry per sample differ in length.
     LengthMismatch,
@@ -42,6 +43,8 @@ pub enum Error {
     Diverged(&'static str),
     /// The caller stopped a simulation (its record callback said so); nothing was changed.
     Stopped,
+    /// The controller does not implement what was asked of it (named).
+    Unsupported(&'static str),
 }
 
 impl fmt::Display for Error {
@@ -61,7 +64,10 @@ impl fmt::Display for Error {
                 f,
                 "input matrix B(x, t) is ill-conditioned: its LU pivots differ by more than 1 / sqrt(eps)"
             ),
-            Error::NeedsSampledMode => write!(f, "measurement noise needs the sampled mode"),
+            Error::NeedsSampledMode => {
+                write!(f, "measurement noise and actuator models need the sampled mode")
+            }
+            Error::Unsupported(what) => write!(f, "this controller does not support {what}"),
             Error::LengthMismatch => write!(f, "t, e and u must have the same length"),
             Error::NotStarted => {
                 write!(f, "the controller has not been started (call begin first)")

@@ -27,7 +27,8 @@ pub struct Output<R> {
     /// The control to apply from this instant: after [`crate::Controller::step`], the integrated
     /// u(t + dt) (clamped to the output limit) that the actuator holds until the next step.
     pub u: R,
-    /// u' as integrated: the law (13), or 0 while the output limit holds u.
+    /// u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit (or an
+    /// actuator that reported saturation) holds u.
     pub u_dot: R,
     /// Part of u' that cancels the nominal dynamics: -(kd g2 b)^-1 (kp s'_n + ki s + kd s''_n).
     pub u_dot_equivalent: R,
@@ -53,7 +54,9 @@ pub struct Output<R> {
     pub chi_hat: R,
     /// chi^' = psi |sigma| (eq. 22); 0 for a fixed chi or while the output limit holds u.
     pub chi_hat_dot: R,
-    /// `true` while the output limit holds u (anti-windup active).
+    /// `true` while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+    /// clips u', or the actuator did not follow the controller's u in the direction the law pushes
+    /// ([`crate::Controller::step_actuated`]).
     pub saturated: bool,
 }
 
@@ -98,6 +101,9 @@ impl<R: Real> Output<R> {
 /// the factor kd and the terms x1d''', l''' as derived (docs/derivation.md), not as printed; f', b' are total
 /// derivatives from the model's partials and the acceleration used.
 ///
+/// This is the continuous-time law (the switching term explicit whatever the configuration's
+/// [`crate::Discretization`]); [`evaluate_sampled`] is the law of one sample of period dt.
+///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
 /// `powf` (a `sqrt` for eta = 1/2), three divisions (four inside the boundary layer); no allocation.
 pub fn evaluate<R: Real>(
@@ -107,6 +113,21 @@ pub fn evaluate<R: Real>(
     m: &Measurement<R>,
     reference: &ReferenceValues<R>,
     model: &Model<R>,
+) -> Result<Output<R>, Error> {
+    evaluate_sampled(config, l, state, m, reference, model, None)
+}
+
+/// [`evaluate`] for a sample of period `dt` (`None`: continuous time): with
+/// [`crate::Discretization::Implicit`] the switching term is the implicit value solved for the
+/// sample (see [`crate::Switching::implicit`]). Cost: as [`evaluate`].
+pub fn evaluate_sampled<R: Real>(
+    config: &Config<R>,
+    l: TerminalValues<R>,
+    state: &State<R>,
+    m: &Measurement<R>,
+    reference: &ReferenceValues<R>,
+    model: &Model<R>,
+    dt: Option<R>,
 ) -> Result<Output<R>, Error> {
     // A non-finite input reaches the outputs (products and sums carry NaN and infinity, and
     // e, e', x2' are outputs), so the inputs are checked only when an output is not finite,
@@ -126,7 +147,7 @@ pub fn evaluate<R: Real>(
         integral_s: state.integral_s,
         chi_hat: state.chi_hat,
     };
-    let terms = channel_terms(config, l, &inputs);
+    let terms = channel_terms(config, l, &inputs, dt);
     // One division by b; the N-channel solve multiplies by its pivots' reciprocals the same way.
     let inv_b = R::one() / model.b;
     let parts = [terms.equivalent, terms.reaching, terms.switching].map(|w| -w * inv_b);

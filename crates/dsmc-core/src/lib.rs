@@ -34,7 +34,7 @@ pub use adaptation::{Adaptation, DriftGuard};
 pub use clock::Clock;
 pub use config::{Config, Gains, Poles, Scales, SigmaPoles};
 pub use control_law::{ControlLaw, Instant};
-pub use controller::{Controller, Fit, State};
+pub use controller::{Actuation, Controller, Fit, State};
 pub use error::Error;
 pub use estimator::{Differentiator, Estimator, FilteredDifference, Observer};
 pub use law::{Measurement, Output};
@@ -44,6 +44,6 @@ pub use plant::{AffineAcceleration, InvertedPendulum, Model, MultiModel, MultiPl
 pub use plant::{AutoModel, Dual, NominalDynamics, Scalar};
 pub use real::Real;
 pub use reference::{Reference, ReferenceValues, Sine, SineOscillator};
-pub use sim::{AccelerationSource, Mode, Sample, SimConfig, SimError, simulate, simulate_while};
-pub use switching::Switching;
+pub use sim::{AccelerationSource, Actuator, Mode, Sample, SimConfig, SimError, simulate, simulate_while};
+pub use switching::{Discretization, Switching};
 pub use terminal::{TerminalFunction, TerminalValues};

@@ -107,6 +107,18 @@ impl<C: ControlLaw<R>, R: Real> ControlLaw<R> for Noisy<C, R> {
         self.inner.step(m, r, model, dt)
     }
 
+    /// Steps `inner` on `m` with the actuator's report.
+    fn step_actuated(
+        &mut self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: R,
+        actuation: crate::Actuation<R>,
+    ) -> Result<Output<R>, Error> {
+        self.inner.step_actuated(m, r, model, dt, actuation)
+    }
+
     fn begin(&mut self, _: &Measurement<R>, _: &ReferenceValues<R>, _: &Model<R>) -> Result<(), Error> {
         Err(Error::NeedsSampledMode)
     }

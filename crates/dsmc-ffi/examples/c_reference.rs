@@ -36,6 +36,7 @@ fn run<R: Real + Into<f64>>() -> Vec<[f64; 3]> {
         mode: Mode::Sampled { plant_substeps: 1 },
         acceleration: AccelerationSource::Measured,
         divergence_bound: c(1e6),
+        actuator: dsmc_core::Actuator::ideal(),
     };
     let mut out = Vec::with_capacity(STEPS + 1);
     simulate(&mut controller, &InvertedPendulum::paper(), &Sine::paper(), X0.map(c), &sim, |s| {

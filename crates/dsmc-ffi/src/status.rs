@@ -46,6 +46,9 @@ pub enum dsmc_status {
     Diverged = -13,
     /// A simulation was stopped by its caller (simulation only; not returned by this API).
     Stopped = -14,
+    /// The controller does not implement what was asked of it (simulation only; not returned by
+    /// this API).
+    Unsupported = -15,
     /// A required pointer argument is NULL.
     NullPointer = -20,
     /// A pointer argument is not aligned for its type (e.g. it points into a packed struct or a
@@ -129,6 +132,7 @@ pub(crate) fn status_of(e: &Error) -> dsmc_status {
         Error::Overflow(_) => dsmc_status::Overflow,
         Error::Diverged(_) => dsmc_status::Diverged,
         Error::Stopped => dsmc_status::Stopped,
+        Error::Unsupported(_) => dsmc_status::Unsupported,
     }
 }
 
@@ -158,6 +162,7 @@ pub(crate) fn name(code: i32) -> Option<&'static CStr> {
         -12 => c"DSMC_STATUS_OVERFLOW",
         -13 => c"DSMC_STATUS_DIVERGED",
         -14 => c"DSMC_STATUS_STOPPED",
+        -15 => c"DSMC_STATUS_UNSUPPORTED",
         -20 => c"DSMC_STATUS_NULL_POINTER",
         -21 => c"DSMC_STATUS_MISALIGNED_POINTER",
         -22 => c"DSMC_STATUS_NOT_INITIALISED",
@@ -168,7 +173,7 @@ pub(crate) fn name(code: i32) -> Option<&'static CStr> {
 
 /// Every code, for the tests.
 #[cfg(test)]
-pub(crate) const ALL: [dsmc_status; 19] = [
+pub(crate) const ALL: [dsmc_status; 20] = [
     dsmc_status::Ok,
     dsmc_status::NonFinite,
     dsmc_status::NotPositive,
@@ -184,6 +189,7 @@ pub(crate) const ALL: [dsmc_status; 19] = [
     dsmc_status::Overflow,
     dsmc_status::Diverged,
     dsmc_status::Stopped,
+    dsmc_status::Unsupported,
     dsmc_status::NullPointer,
     dsmc_status::MisalignedPointer,
     dsmc_status::NotInitialised,

@@ -96,6 +96,7 @@ fn check_trajectory() -> bool {
         mode: Mode::Sampled { plant_substeps: 1 },
         acceleration: AccelerationSource::Measured,
         divergence_bound: 1e6,
+        actuator: dsmc_core::Actuator::ideal(),
     };
     let mut k = 0;
     let mut worst = [0.0f32; 3];

@@ -102,6 +102,8 @@ impl ConfigSpec {
             terminal_time: self.terminal_time.positive(),
             u0: self.u0.value(),
             output_limit: self.output_limit.map(Num::positive),
+            rate_limit: None,
+            discretization: dsmc_core::Discretization::Explicit,
             min_input_gain: self
                 .min_input_gain
                 .map_or(Config::<f64>::default_min_input_gain(), Num::positive),

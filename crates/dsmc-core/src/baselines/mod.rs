@@ -8,19 +8,21 @@ mod super_twisting;
 
 pub use pid::{Pid, PidGains};
 pub use smc::{Smc, SmcGains};
-pub use super_twisting::{SuperTwisting, SuperTwistingGains};
+pub use super_twisting::{SuperTwisting, SuperTwistingGains, implicit_super_twisting};
 
 /// A law whose u is a function of at most one integrated state v and the measurement, evaluated
 /// together with v': the shape of every baseline here. [`one_state_control_law!`] turns it into a
 /// [`ControlLaw`] (explicit Euler on v per sample, RK4 in continuous mode).
 trait OneStateLaw<R: Real>: Clone {
-    /// The outputs (u among them) and v' at state `v`.
+    /// The outputs (u among them) and v' at state `v`, for a sample of period `dt` (`None`: in
+    /// continuous time), which an implicit discretization solves for.
     fn evaluate(
         &self,
         v: R,
         m: &Measurement<R>,
         reference: &ReferenceValues<R>,
         model: &Model<R>,
+        dt: Option<R>,
     ) -> Result<(Output<R>, R), Error>;
     /// The state v now.
     fn v(&self) -> R;
@@ -70,7 +72,7 @@ macro_rules! one_state_control_law {
                 dt: R,
             ) -> Result<Output<R>, Error> {
                 positive(dt, "dt")?;
-                let (out, v_dot) = self.evaluate(self.v(), m, r, model)?;
+                let (out, v_dot) = self.evaluate(self.v(), m, r, model, Some(dt))?;
                 check_output(&out)?;
                 let v = self.v() + dt * v_dot;
                 if !v.is_finite() {
@@ -100,7 +102,7 @@ macro_rules! one_state_control_law {
                 r: &ReferenceValues<R>,
                 model: &Model<R>,
             ) -> Result<R, Error> {
-                self.evaluate(s[0], m, r, model).map(|(out, _)| out.u)
+                self.evaluate(s[0], m, r, model, None).map(|(out, _)| out.u)
             }
 
             fn rates(
@@ -111,7 +113,7 @@ macro_rules! one_state_control_law {
                 r: &ReferenceValues<R>,
                 model: &Model<R>,
             ) -> Result<(Output<R>, States<R>), Error> {
-                let (out, v_dot) = self.evaluate(s[0], m, r, model)?;
+                let (out, v_dot) = self.evaluate(s[0], m, r, model, None)?;
                 check_output(&out)?;
                 Ok((out, [v_dot, R::zero(), R::zero()]))
             }

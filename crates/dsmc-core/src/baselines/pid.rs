@@ -89,6 +89,7 @@ impl<R: Real> OneStateLaw<R> for Pid<R> {
         m: &Measurement<R>,
         r: &ReferenceValues<R>,
         model: &Model<R>,
+        _: Option<R>,
     ) -> Result<(Output<R>, R), Error> {
         self.law(v, m, r, model)
     }

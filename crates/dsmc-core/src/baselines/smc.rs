@@ -2,7 +2,7 @@
 
 use super::{OneStateLaw, check, clamp, equivalent, errors, gain, output};
 use crate::real::lit;
-use crate::{Error, Measurement, Model, Output, Real, ReferenceValues, Switching};
+use crate::{Discretization, Error, Measurement, Model, Output, Real, ReferenceValues, Switching};
 
 /// Gains of conventional SMC.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,12 +34,16 @@ impl<R: Real> SmcGains<R> {
 }
 
 /// Conventional (first-order) sliding mode control: u = b^-1 (x1d'' - f - c e' - k sw(s)).
-/// The control itself switches: with sgn it chatters at the sampling rate.
+/// The control itself switches: with sgn, explicitly discretized, it chatters at the sampling rate;
+/// [`Discretization::Implicit`] solves the switching term per sample instead (Acary and Brogliato,
+/// Systems & Control Letters 59, 2010): on the model s' = -k sw(s), the implicit Euler step
+/// s_next = s - dt k v with v in sw(s_next), solved by [`Switching::implicit`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Smc<R> {
     gains: SmcGains<R>,
     pub(super) output_limit: Option<R>,
     min_input_gain: R,
+    discretization: Discretization,
     held: R,
 }
 
@@ -51,7 +55,24 @@ impl<R: Real> Smc<R> {
             gain(l, "output_limit")?;
         }
         let min_input_gain = crate::Config::<R>::default_min_input_gain();
-        Ok(Self { gains, output_limit, min_input_gain, held: R::zero() })
+        Ok(Self {
+            gains,
+            output_limit,
+            min_input_gain,
+            discretization: Discretization::Explicit,
+            held: R::zero(),
+        })
+    }
+
+    /// This controller with the switching term discretized as `discretization` (explicit by
+    /// default; the continuous-time law is the same either way).
+    pub fn with_discretization(self, discretization: Discretization) -> Self {
+        Self { discretization, ..self }
+    }
+
+    /// How a step evaluates the switching term.
+    pub fn discretization(&self) -> Discretization {
+        self.discretization
     }
 
     /// The gains.
@@ -59,13 +80,23 @@ impl<R: Real> Smc<R> {
         &self.gains
     }
 
-    /// The law at one instant. Cost: about 15 flops, one division.
-    fn law(&self, m: &Measurement<R>, r: &ReferenceValues<R>, model: &Model<R>) -> Result<Output<R>, Error> {
+    /// The law at one instant, for a sample of period `dt` (`None`: continuous time). Cost: about
+    /// 15 flops, one division (two implicit).
+    fn law(
+        &self,
+        m: &Measurement<R>,
+        r: &ReferenceValues<R>,
+        model: &Model<R>,
+        dt: Option<R>,
+    ) -> Result<Output<R>, Error> {
         check(m, r, model, self.min_input_gain)?;
         let err = errors(m, r);
-        let s = self.gains.c * err.e + err.e1;
-        let raw =
-            equivalent(self.gains.c, &err, r, model) - self.gains.k * self.gains.switching.apply(s) / model.b;
+        let (g, s) = (&self.gains, self.gains.c * err.e + err.e1);
+        let switched = match (self.discretization, dt) {
+            (Discretization::Implicit, Some(dt)) => g.switching.implicit(s, dt * g.k),
+            _ => g.switching.apply(s),
+        };
+        let raw = equivalent(g.c, &err, r, model) - g.k * switched / model.b;
         let u = clamp(raw, self.output_limit);
         if !u.is_finite() {
             return Err(Error::Overflow("u"));
@@ -82,8 +113,9 @@ impl<R: Real> OneStateLaw<R> for Smc<R> {
         m: &Measurement<R>,
         r: &ReferenceValues<R>,
         model: &Model<R>,
+        dt: Option<R>,
     ) -> Result<(Output<R>, R), Error> {
-        Ok((self.law(m, r, model)?, R::zero()))
+        Ok((self.law(m, r, model, dt)?, R::zero()))
     }
 
     fn v(&self) -> R {

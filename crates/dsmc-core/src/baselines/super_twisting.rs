@@ -2,7 +2,7 @@
 
 use super::{OneStateLaw, check, clamp, equivalent, errors, gain, output};
 use crate::real::{lit, sgn, signed_power};
-use crate::{Error, Measurement, Model, Output, Real, ReferenceValues};
+use crate::{Discretization, Error, Measurement, Model, Output, Real, ReferenceValues};
 
 /// Gains of the super-twisting algorithm.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,13 +34,39 @@ impl<R: Real> SuperTwistingGains<R> {
 /// Super-twisting control: u = b^-1 (x1d'' - f - c e' - lambda |s|^(1/2) sgn(s) + v), v' = -alpha sgn(s).
 /// u is continuous; the discontinuity sits in v'. With an output limit, v stops while it would push u
 /// further past the limit (anti-windup).
+///
+/// [`Discretization::Implicit`] is the implicit super-twisting of Brogliato, Polyakov and Efimov
+/// ("The implicit discretization of the super-twisting sliding-mode control algorithm", IEEE TAC
+/// 65(8), 2020): on the model s' = w, the next s and v solve
+/// s_next = s + dt (v_next - lambda |s_next|^(1/2) sgn(s_next)), v_next = v - dt alpha xi with
+/// xi in Sgn(s_next), in closed form by [`implicit_super_twisting`]; the control applies the w
+/// that reaches s_next, so s lands on 0 within a sample near the sliding set instead of chattering.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SuperTwisting<R> {
     gains: SuperTwistingGains<R>,
     pub(super) output_limit: Option<R>,
     min_input_gain: R,
+    discretization: Discretization,
     v: R,
     held: R,
+}
+
+/// The implicit super-twisting step (Brogliato, Polyakov and Efimov 2020) from s and v over `dt`:
+/// (s_next, xi) with z = s_next solving z + dt lambda |z|^(1/2) sgn(z) + dt^2 alpha xi = q,
+/// q = s + dt v, xi in Sgn(z) ([-1, 1] at z = 0). Where |q| <= dt^2 alpha: z = 0,
+/// xi = q / (dt^2 alpha); else xi = sgn(q) and |z|^(1/2) is the positive root of
+/// r^2 + dt lambda r - (|q| - dt^2 alpha) = 0. Cost: about 12 flops, one sqrt, one division.
+pub fn implicit_super_twisting<R: Real>(s: R, v: R, lambda: R, alpha: R, dt: R) -> (R, R) {
+    let q = s + dt * v;
+    let width = dt * dt * alpha;
+    if q.abs() <= width {
+        let xi = if width > R::zero() { q / width } else { R::zero() };
+        return (R::zero(), xi);
+    }
+    let (b, c) = (dt * lambda, q.abs() - width);
+    // The positive root, written without cancellation: 2c / (b + sqrt(b^2 + 4c)).
+    let root = lit::<R>(2.0) * c / (b + (b * b + lit::<R>(4.0) * c).sqrt());
+    (sgn(q) * root * root, sgn(q))
 }
 
 impl<R: Real> SuperTwisting<R> {
@@ -51,7 +77,19 @@ impl<R: Real> SuperTwisting<R> {
             gain(l, "output_limit")?;
         }
         let min_input_gain = crate::Config::<R>::default_min_input_gain();
-        Ok(Self { gains, output_limit, min_input_gain, v: R::zero(), held: R::zero() })
+        let discretization = Discretization::Explicit;
+        Ok(Self { gains, output_limit, min_input_gain, discretization, v: R::zero(), held: R::zero() })
+    }
+
+    /// This controller with its discontinuous term discretized as `discretization` (explicit by
+    /// default; the continuous-time law is the same either way).
+    pub fn with_discretization(self, discretization: Discretization) -> Self {
+        Self { discretization, ..self }
+    }
+
+    /// How a step evaluates the discontinuous term.
+    pub fn discretization(&self) -> Discretization {
+        self.discretization
     }
 
     /// The gains.
@@ -64,26 +102,36 @@ impl<R: Real> SuperTwisting<R> {
         self.v
     }
 
-    /// The law at v and one instant, with v'. Cost: about 20 flops, one sqrt, one division.
+    /// The law at v and one instant, with v', for a sample of period `dt` (`None`: continuous
+    /// time). Cost: about 20 flops, one sqrt, one division (30 flops, two sqrt, three divisions implicit).
     fn law(
         &self,
         v: R,
         m: &Measurement<R>,
         r: &ReferenceValues<R>,
         model: &Model<R>,
+        dt: Option<R>,
     ) -> Result<(Output<R>, R), Error> {
         check(m, r, model, self.min_input_gain)?;
         let g = &self.gains;
         let err = errors(m, r);
         let s = g.c * err.e + err.e1;
-        let w = -g.lambda * signed_power(s, lit(0.5)) + v;
+        // w and the switching value xi of v' = -alpha xi: sgn(s) explicitly; implicitly, the w that
+        // takes s to the solved s_next over the sample.
+        let (w, xi) = match (self.discretization, dt) {
+            (Discretization::Implicit, Some(dt)) => {
+                let (next, xi) = implicit_super_twisting(s, v, g.lambda, g.alpha, dt);
+                ((next - s) / dt, xi)
+            }
+            _ => (-g.lambda * signed_power(s, lit(0.5)) + v, sgn(s)),
+        };
         let raw = equivalent(g.c, &err, r, model) + w / model.b;
         let u = clamp(raw, self.output_limit);
         if !u.is_finite() {
             return Err(Error::Overflow("u"));
         }
         // Anti-windup: v stops while u is clamped and v' would push u further past the limit.
-        let v_dot = -g.alpha * sgn(s);
+        let v_dot = -g.alpha * xi;
         let push = v_dot / model.b;
         let winds_up = (raw > u && push > R::zero()) || (raw < u && push < R::zero());
         Ok((output(u, &err, s, g.alpha, u != raw, m), if winds_up { R::zero() } else { v_dot }))
@@ -97,8 +145,9 @@ impl<R: Real> OneStateLaw<R> for SuperTwisting<R> {
         m: &Measurement<R>,
         r: &ReferenceValues<R>,
         model: &Model<R>,
+        dt: Option<R>,
     ) -> Result<(Output<R>, R), Error> {
-        self.law(v, m, r, model)
+        self.law(v, m, r, model, dt)
     }
 
     fn v(&self) -> R {

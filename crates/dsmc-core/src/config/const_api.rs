@@ -18,7 +18,7 @@
 use super::validation;
 use crate::adaptation::DriftGuard;
 use crate::error::Error;
-use crate::{Adaptation, Config, Controller, Gains, State, Switching};
+use crate::{Adaptation, Config, Controller, Discretization, Gains, State, Switching};
 
 macro_rules! const_api {
     ($r:ident, $sqrt_eps:expr) => {
@@ -58,6 +58,8 @@ macro_rules! const_api {
                     terminal_time,
                     u0: 0.0,
                     output_limit: None,
+                    rate_limit: None,
+                    discretization: Discretization::Explicit,
                     min_input_gain: Self::DEFAULT_MIN_INPUT_GAIN,
                 }
             }
@@ -106,6 +108,11 @@ macro_rules! const_api {
                         Some(limit) => Some(limit as f64),
                         None => None,
                     },
+                    rate_limit: match self.rate_limit {
+                        Some(rate) => Some(rate as f64),
+                        None => None,
+                    },
+                    discretization: self.discretization,
                     min_input_gain: self.min_input_gain as f64,
                 }
             }

@@ -15,7 +15,7 @@ pub(crate) use validation::{
 use crate::adaptation::DriftGuard;
 use crate::error::{Error, finite};
 use crate::real::{all_finite, lit, to_f64};
-use crate::{Adaptation, Output, Real, State, Switching};
+use crate::{Adaptation, Discretization, Output, Real, State, Switching};
 
 /// Gains of the sliding surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,6 +96,13 @@ pub struct Config<R> {
     pub u0: R,
     /// Optional output limit u_max > 0: |u| <= u_max, with u' held at 0 while it pushes past it.
     pub output_limit: Option<R>,
+    /// Optional slew limit r > 0: |u'| <= r, so |u(t + dt) - u(t)| <= r dt at every step. u' is
+    /// clipped inside the integration (u is the integral of u', so the bound is exact), and int(s)
+    /// and chi^ are held while it is clipped, as at the output limit.
+    pub rate_limit: Option<R>,
+    /// How [`crate::Controller::step`] evaluates the switching term: explicitly (the paper's), or
+    /// solved implicitly per sample on the model ([`Discretization::Implicit`]).
+    pub discretization: Discretization,
     /// A step fails with [`Error::SingularInputGain`] when |b(x, t)| < min_input_gain (in (0, 1e9]).
     pub min_input_gain: R,
 }
@@ -117,6 +124,8 @@ impl<R: Real> Config<R> {
             terminal_time,
             u0: R::zero(),
             output_limit: None,
+            rate_limit: None,
+            discretization: Discretization::Explicit,
             min_input_gain: Self::default_min_input_gain(),
         }
     }
@@ -141,7 +150,8 @@ impl<R: Real> Config<R> {
 
     /// Checks every bound documented on the fields, and the ranges in which every step can be
     /// computed without overflow: gains and strictly positive settings in [1e-9, 1e9], the others
-    /// (gamma, kappa, chi, chi^(0), the drift guard) 0 to 1e9, |u0| <= 1e9, T in [1e-6, 1e6] s,
+    /// (gamma, kappa, chi, chi^(0), the drift guard) 0 to 1e9, |u0| <= 1e9, output and rate
+    /// limits in [1e-9, 1e9], T in [1e-6, 1e6] s,
     /// min_input_gain in (0, 1e9].
     pub fn validate(&self) -> Result<(), Error> {
         validation::config(&self.map(to_f64))
@@ -156,6 +166,8 @@ impl<R: Real> Config<R> {
             terminal_time: f(self.terminal_time),
             u0: f(self.u0),
             output_limit: self.output_limit.map(&f),
+            rate_limit: self.rate_limit.map(&f),
+            discretization: self.discretization,
             min_input_gain: f(self.min_input_gain),
         }
     }

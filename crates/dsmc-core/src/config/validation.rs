@@ -126,6 +126,9 @@ pub(crate) const fn config(c: &Config<f64>) -> Result<(), Error> {
             return Err(Error::InitialOutputOutsideLimit);
         }
     }
+    if let Some(rate) = c.rate_limit {
+        check!(gain(rate, "rate_limit"));
+    }
     check!(finite(c.min_input_gain, "min_input_gain"));
     if c.min_input_gain <= 0.0 {
         return Err(Error::NotPositive("min_input_gain"));

@@ -67,6 +67,20 @@ pub fn evaluate<R: Real, const N: usize>(
     reference: &[ReferenceValues<R>; N],
     model: &MultiModel<R, N>,
 ) -> Result<[Output<R>; N], Error> {
+    evaluate_sampled(config, l, states, m, reference, model, None)
+}
+
+/// [`evaluate`] for a sample of period `dt` (`None`: continuous time), each channel's switching term
+/// discretized as its configuration says (see [`crate::law::evaluate_sampled`]). Cost: as [`evaluate`].
+pub fn evaluate_sampled<R: Real, const N: usize>(
+    config: &MultiConfig<R, N>,
+    l: &[TerminalValues<R>; N],
+    states: &[State<R>; N],
+    m: &MultiMeasurement<R, N>,
+    reference: &[ReferenceValues<R>; N],
+    model: &MultiModel<R, N>,
+    dt: Option<R>,
+) -> Result<[Output<R>; N], Error> {
     check_inputs(m, reference, model)?;
     let lu = Lu::new(&model.b).ok_or(Error::SingularInputGain)?;
     let (smallest, largest) = lu.pivot_range();
@@ -94,7 +108,7 @@ pub fn evaluate<R: Real, const N: usize>(
             chi_hat: states[i].chi_hat,
         }
     });
-    let terms: [_; N] = core::array::from_fn(|i| channel_terms(&config.channels[i], l[i], &inputs[i]));
+    let terms: [_; N] = core::array::from_fn(|i| channel_terms(&config.channels[i], l[i], &inputs[i], dt));
     let solve = |w: SVector<R, N>| lu.solve(&(-w));
     let equivalent = solve(SVector::from_fn(|i, _| terms[i].equivalent));
     let reaching = solve(SVector::from_fn(|i, _| terms[i].reaching));

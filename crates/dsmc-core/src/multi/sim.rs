@@ -59,6 +59,9 @@ pub fn simulate_while<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, con
     for v in x0.iter() {
         crate::error::finite(*v, "x0").map_err(fail)?;
     }
+    if !config.actuator.is_ideal() {
+        return Err(fail(Error::Unsupported("an actuator model in an N-channel simulation")));
+    }
     let mut trial = *controller;
     let x = match config.mode {
         Mode::Continuous => continuous(&mut trial, plant, reference, x0, config, record),

@@ -7,11 +7,16 @@
 //!
 //! Nothing is allocated: each sample goes to the caller's closure.
 
+mod actuator;
 mod rk4;
 
+pub use actuator::{Actuator, MAX_DELAY_SAMPLES};
 pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_segmented};
 
+use actuator::ActuatorState;
+
 use crate::control_law::{ControlLaw, Instant};
+use crate::controller::Actuation;
 use crate::error::{Error, finite, positive};
 use crate::real::lit;
 use crate::{Measurement, Output, Plant, Real, Reference, ReferenceValues};
@@ -55,6 +60,8 @@ pub struct SimConfig<R> {
     /// The plant state counts as diverged, and the run stops with [`Error::Diverged`], when |x1| or
     /// |x2| exceeds this bound (> 0) or is not finite.
     pub divergence_bound: R,
+    /// What lies between the controller's u and the plant (sampled mode only; ideal by default).
+    pub actuator: Actuator<R>,
 }
 
 impl<R: Real> SimConfig<R> {
@@ -73,6 +80,7 @@ impl<R: Real> SimConfig<R> {
             mode,
             acceleration,
             divergence_bound: lit(1e6),
+            actuator: Actuator::ideal(),
         })
     }
 
@@ -116,8 +124,11 @@ pub struct Sample<R> {
     pub x2: R,
     /// The reference at t.
     pub reference: ReferenceValues<R>,
-    /// The law's outputs at t (in sampled mode, `u` is the value held over [t, t + dt]).
+    /// The law's outputs at t (in sampled mode, `u` is the controller's u for [t, t + dt]).
     pub output: Output<R>,
+    /// The u the plant is given over [t, t + dt]: `output.u` through the actuator model (equal to
+    /// it with [`Actuator::ideal`] and in continuous mode).
+    pub applied: R,
 }
 
 /// A simulation that stopped: the controller's error and where it happened.
@@ -143,7 +154,9 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 /// and returns the final plant state. The controller continues from its current state (a fresh one
 /// fits its terminal function at the first sample) and holds the final state afterwards; if the run
 /// fails, the controller is left as it was. Errors before the first sample: dt or the divergence
-/// bound not > 0, a non-finite x0, or sample times that cannot resolve dt (see [`SimConfig`]'s t0).
+/// bound not > 0, a non-finite x0, sample times that cannot resolve dt (see [`SimConfig`]'s t0), an
+/// invalid actuator, or an actuator model in continuous mode ([`Error::NeedsSampledMode`]).
+/// The actuator starts at rest at the controller's held u.
 ///
 /// Cost per step: continuous, four law evaluations and eight model evaluations (the model and the
 /// true acceleration at each RK4 stage), and four more of each at the end T of the terminal
@@ -182,6 +195,10 @@ pub fn simulate_while<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     // A non-finite initial state is a bad input, not a divergence of the loop.
     for v in x0 {
         finite(v, "x0").map_err(fail)?;
+    }
+    config.actuator.validate().map_err(fail)?;
+    if config.mode == Mode::Continuous && !config.actuator.is_ideal() {
+        return Err(fail(Error::NeedsSampledMode));
     }
     let mut trial = controller.clone();
     let x = match config.mode {
@@ -226,6 +243,8 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
 ) -> Result<[R; 2], SimError<R>> {
     let h = config.dt / lit::<R>(f64::from(plant_substeps));
     let mut x = x0;
+    let actuator = &config.actuator;
+    let mut actuated = ActuatorState::at_rest(controller.held());
     for k in 0..=config.steps {
         let t = config.t0 + elapsed(config, k);
         let fail = |error| SimError { step: k, t, error };
@@ -240,7 +259,7 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
             x1: x[0],
             x2: x[1],
             acceleration: matches!(config.acceleration, AccelerationSource::Measured)
-                .then(|| accelerate(controller.held())),
+                .then(|| accelerate(actuated.held())),
         };
         // The controller sees its sensors' reading, and evaluates its model there.
         let seen = controller.sense(&measured);
@@ -248,14 +267,16 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
             Some(model) if seen.x1 == x[0] && seen.x2 == x[1] => model,
             _ => plant.model(t, seen.x1, seen.x2),
         };
-        let output = controller.step(&seen, &r, &model, config.dt).map_err(fail)?;
-        if !record(&Sample { t, x1: x[0], x2: x[1], reference: r, output }) {
+        let actuation =
+            if actuator.reports_applied { Actuation::Applied(actuated.held()) } else { Actuation::Commanded };
+        let output = controller.step_actuated(&seen, &r, &model, config.dt, actuation).map_err(fail)?;
+        let u = actuated.apply(actuator, output.u, config.dt);
+        if !record(&Sample { t, x1: x[0], x2: x[1], reference: r, output, applied: u }) {
             return Err(fail(Error::Stopped));
         }
         if k == config.steps {
             break;
         }
-        let u = output.u;
         let rate = |t: R, x: &[R; 2]| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]);
         x = rk4_from_k1(t, &x, h, &[x[1], accelerate(u)], rate).map_err(fail)?;
         for j in 1..plant_substeps {
@@ -316,7 +337,7 @@ fn continuous<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         let (a, t) = (elapsed(config, k), t0 + elapsed(config, k));
         let fail = |error| SimError { step: k, t, error };
         let (k1, output, r) = rhs(Instant { elapsed: a, segment_start: a }, &z).map_err(fail)?;
-        if !record(&Sample { t, x1: z[0], x2: z[1], reference: r, output }) {
+        if !record(&Sample { t, x1: z[0], x2: z[1], reference: r, output, applied: output.u }) {
             return Err(fail(Error::Stopped));
         }
         if k == config.steps {

@@ -86,6 +86,7 @@ impl Run {
                 AccelerationSource::Nominal
             },
             divergence_bound: cast(self.divergence_bound),
+            actuator: dsmc_core::Actuator::ideal(),
         }
     }
 

@@ -1,7 +1,7 @@
 //! Strategies: values across the whole f64 line (with the ones that break arithmetic), and
 //! configurations across their whole valid range, extremes included, or spoiled in one field.
 
-use dsmc_core::{Adaptation, Config, DriftGuard, Gains, Real, Switching};
+use dsmc_core::{Adaptation, Config, Discretization, DriftGuard, Gains, Real, Switching};
 use proptest::prelude::*;
 
 /// Values that break arithmetic: NaN, infinities, signed zeros, subnormals (f64's and f32's),
@@ -131,16 +131,20 @@ pub fn min_input_gain() -> impl Strategy<Value = f64> {
 /// A configuration across the whole valid range.
 pub fn config() -> impl Strategy<Value = Config<f64>> {
     let u0 = prop_oneof![3 => Just(0.0), 2 => signed(1e-12, 1e9), 1 => proptest::sample::select(&[1e9, -1e9, 5e-324][..])];
-    (gains(), switching(), adaptation(), terminal_time(), u0, proptest::option::of(gain()), min_input_gain())
-        .prop_map(|(gains, switching, adaptation, terminal_time, u0, limit, min_input_gain)| Config {
+    let limits = (proptest::option::of(gain()), proptest::option::of(gain()), proptest::bool::ANY);
+    (gains(), switching(), adaptation(), terminal_time(), u0, limits, min_input_gain()).prop_map(
+        |(gains, switching, adaptation, terminal_time, u0, (limit, rate, implicit), min_input_gain)| Config {
             gains,
             switching,
             adaptation,
             terminal_time,
             u0,
             output_limit: limit.map(|l| l.max(u0.abs())),
+            rate_limit: rate,
+            discretization: if implicit { Discretization::Implicit } else { Discretization::Explicit },
             min_input_gain,
-        })
+        },
+    )
 }
 
 /// Values no strictly positive gain may take.
@@ -168,7 +172,7 @@ pub fn spoil(config: Config<f64>, which: usize, pick: usize) -> Config<f64> {
     let setting = BAD_SETTING[pick % BAD_SETTING.len()];
     let mut c = config;
     let g = &mut c.gains;
-    match which % 17 {
+    match which % 18 {
         0 => g.kp = gain,
         1 => g.ki = gain,
         2 => g.kd = gain,
@@ -196,6 +200,7 @@ pub fn spoil(config: Config<f64>, which: usize, pick: usize) -> Config<f64> {
             c.output_limit =
                 Some(if pick.is_multiple_of(2) { gain } else { c.u0.abs() * 0.5 + f64::MIN_POSITIVE })
         }
+        16 => c.rate_limit = Some(gain),
         _ => c.min_input_gain = [f64::NAN, 0.0, -1.0, f64::INFINITY, 1.01e9, 1e300][pick % 6],
     }
     c
@@ -205,7 +210,7 @@ pub fn spoil(config: Config<f64>, which: usize, pick: usize) -> Config<f64> {
 pub fn any_config() -> impl Strategy<Value = (Config<f64>, bool)> {
     prop_oneof![
         3 => config().prop_map(|c| (c, false)),
-        1 => (config(), 0..17usize, 0..64usize).prop_map(|(c, which, pick)| (spoil(c, which, pick), true)),
+        1 => (config(), 0..18usize, 0..64usize).prop_map(|(c, which, pick)| (spoil(c, which, pick), true)),
     ]
 }
 
