@@ -6,7 +6,7 @@ use crate::control_law::{ControlLaw, Instant, States};
 use crate::error::{Error, positive};
 use crate::estimator::Estimator;
 use crate::law::{Measurement, Output, evaluate, evaluate_sampled, initial_errors};
-use crate::{Config, Model, Real, ReferenceValues, TerminalFunction};
+use crate::{Config, Gains, Model, Real, ReferenceValues, TerminalFunction};
 
 /// The controller's integrated states.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -48,7 +48,7 @@ pub struct Fit<R> {
 /// The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 ///
 /// The controller has no notion of absolute time: it counts the time since its terminal function
-/// was fitted from the dt it is given. Size: 34 `R`s and a few tags (136 bytes in f32): the
+/// was fitted from the dt it is given. Size: 35 `R`s and a few tags (148 bytes in f32): the
 /// [`Config`], three states, the terminal function's seven coefficients and its clock.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller<R> {
@@ -128,6 +128,19 @@ impl<R: Real> Controller<R> {
         self.state = config.carried_over(&self.state);
         self.config = config;
         self.fit = None;
+        Ok(())
+    }
+
+    /// A continuous change of gains while running, as a gain schedule makes it every sample
+    /// ([`crate::Schedule`]): `gains` replace the present ones, and u, int(s), chi^ and the
+    /// terminal function all go on. s and sigma then move by the change of g1, g2 and kp, ki, kd
+    /// times their present arguments, so gains that move continuously keep them continuous; u,
+    /// the integral of u', never jumps. For a change that should restart s and sigma at 0, use
+    /// [`Controller::set_config`]. Invalid `gains` are an error and change nothing.
+    /// Cost: one [`Gains::validate`].
+    pub fn set_gains(&mut self, gains: Gains<R>) -> Result<(), Error> {
+        gains.validate()?;
+        self.config.gains = gains;
         Ok(())
     }
 

@@ -22,6 +22,7 @@ pub mod noise;
 pub mod plant;
 pub mod real;
 pub mod reference;
+pub mod schedule;
 pub mod sim;
 pub mod switching;
 pub mod terminal;
@@ -44,6 +45,7 @@ pub use plant::{AffineAcceleration, InvertedPendulum, Model, MultiModel, MultiPl
 pub use plant::{AutoModel, Dual, NominalDynamics, Scalar};
 pub use real::Real;
 pub use reference::{Reference, ReferenceValues, Sine, SineOscillator};
+pub use schedule::Schedule;
 pub use sim::{AccelerationSource, Actuator, Mode, Sample, SimConfig, SimError, simulate, simulate_while};
 pub use switching::{Discretization, Switching};
 pub use terminal::{TerminalFunction, TerminalValues};

@@ -19,10 +19,10 @@ use dsmc_core::{Controller, Estimator};
 use crate::status::Fault;
 use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_reference};
 
-/// Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 136 bytes.
-pub const DSMC_CONTROLLER_F32_WORDS: usize = 34;
-/// Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 272 bytes.
-pub const DSMC_CONTROLLER_F64_WORDS: usize = 34;
+/// Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 148 bytes.
+pub const DSMC_CONTROLLER_F32_WORDS: usize = 37;
+/// Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 296 bytes.
+pub const DSMC_CONTROLLER_F64_WORDS: usize = 37;
 /// Storage words (`uint64_t`) of a `dsmc_estimator_f32`: `Estimator<f32>` is 96 bytes on a 64-bit
 /// host, less on a 32-bit target (it holds two `usize`s).
 pub const DSMC_ESTIMATOR_F32_WORDS: usize = 12;
