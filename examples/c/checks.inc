@@ -40,6 +40,17 @@ static int T(outputs_equal)(const T(dsmc_output) * a, const T(dsmc_output) * b) 
          a->saturated == b->saturated;
 }
 
+/* Field by field: the f64 config ends in padding after its last uint32_t. */
+static int T(configs_equal)(const T(dsmc_config) * a, const T(dsmc_config) * b) {
+  return a->kp == b->kp && a->ki == b->ki && a->kd == b->kd && a->g1 == b->g1 && a->g2 == b->g2 &&
+         a->gamma == b->gamma && a->kappa == b->kappa && a->eta == b->eta && a->switching == b->switching &&
+         a->adaptation == b->adaptation && a->phi == b->phi && a->chi == b->chi && a->psi == b->psi &&
+         a->chi_hat0 == b->chi_hat0 && a->dead_zone == b->dead_zone && a->leakage == b->leakage &&
+         a->chi_hat_max == b->chi_hat_max && a->terminal_time == b->terminal_time && a->u0 == b->u0 &&
+         a->output_limit == b->output_limit && a->min_input_gain == b->min_input_gain &&
+         a->rate_limit == b->rate_limit && a->discretization == b->discretization;
+}
+
 /* The message dsmc_explain_step gives for these inputs contains `needle`. */
 static int T(explains)(const T(dsmc_controller) * c, const T(dsmc_measurement) * m,
                        const T(dsmc_reference) * r, const T(dsmc_model) * model, R dt,
@@ -76,7 +87,9 @@ static int T(explains)(const T(dsmc_controller) * c, const T(dsmc_measurement) *
   X("output_limit = 0", c->output_limit = (R)0.0, NOT_POSITIVE, "output_limit")              \
   X("|u0| > output_limit", (c->u0 = (R)2.0, c->output_limit = (R)1.0),                       \
     INITIAL_OUTPUT_OUTSIDE_LIMIT, "u0")                                                      \
-  X("min_input_gain = 0", c->min_input_gain = (R)0.0, NOT_POSITIVE, "min_input_gain")
+  X("min_input_gain = 0", c->min_input_gain = (R)0.0, NOT_POSITIVE, "min_input_gain")          \
+  X("rate_limit = 0", c->rate_limit = (R)0.0, NOT_POSITIVE, "rate_limit")                    \
+  X("discretization = 0", c->discretization = 0, INVALID_KIND, "discretization")
 
 /* Applies the i-th change of SPOILS to *c. */
 static void T(spoil)(T(dsmc_config) * c, unsigned i) {
@@ -241,7 +254,7 @@ static void T(check_bad_input)(void) {
 
   /* The configuration reads back as it was given. */
   T(dsmc_config) back;
-  CHECK(T(dsmc_get_config)(&c, &back) == DSMC_STATUS_OK && memcmp(&back, &paper, sizeof back) == 0,
+  CHECK(T(dsmc_get_config)(&c, &back) == DSMC_STATUS_OK && T(configs_equal)(&back, &paper),
         "get_config returns the paper's config");
   CHECK(T(dsmc_get_state)(&c, &state) == DSMC_STATUS_OK && state.u == a.u, "get_state: u");
 }
@@ -285,6 +298,49 @@ static void T(check_api)(void) {
   CHECK(T(dsmc_reset)(&lp.controller) == DSMC_STATUS_OK, "reset");
   T(dsmc_get_state)(&lp.controller, &state);
   CHECK(state.u == (R)0.0 && state.chi_hat == (R)0.0, "reset: u0 and chi^(0)");
+
+  /* The slew limit: |u(t + dt) - u(t)| <= rate_limit dt at every step, through the paper's start. */
+  T(dsmc_config) slewed = paper;
+  slewed.rate_limit = (R)15.0;
+  CHECK(T(loop_init)(&lp, &slewed, (R)1e-3) == DSMC_STATUS_OK, "loop with a rate limit");
+  R held = (R)0.0;
+  int clipped = 0;
+  for (int k = 0; k < 500; k++) {
+    CHECK(T(loop_advance)(&lp, &in, &out) == DSMC_STATUS_OK, "rate-limited step %d", k);
+    /* One rounding of u + dt u' in R: 1e-6 |u| covers f32's. */
+    CHECK(fabs((double)(out.u - held)) <= 15.0 * 1e-3 + 1e-6 * (1.0 + fabs((double)out.u)), "step %d: |du| %g", k,
+          fabs((double)(out.u - held)));
+    clipped += fabs((double)out.u_dot) == 15.0;
+    held = out.u;
+  }
+  CHECK(clipped > 0, "the rate limit binds on the paper's start");
+  /* The applied u: its own u is the plain step; another is continued from; bad kinds and values
+     change nothing. */
+  T(dsmc_controller) told = lp.controller, plain = lp.controller;
+  T(dsmc_output) a, b;
+  CHECK(T(dsmc_step_actuated)(&told, &in.m, &in.r, &in.model, (R)1e-3, DSMC_ACTUATION_APPLIED, out.u,
+                              &a) == DSMC_STATUS_OK,
+        "step_actuated(applied = own u)");
+  CHECK(T(dsmc_step)(&plain, &in.m, &in.r, &in.model, (R)1e-3, &b) == DSMC_STATUS_OK, "plain step");
+  CHECK(T(outputs_equal)(&a, &b) && memcmp(&told, &plain, sizeof told) == 0,
+        "applied = own u is the plain step");
+  T(dsmc_controller) before = told;
+  CHECK(T(dsmc_step_actuated)(&told, &in.m, &in.r, &in.model, (R)1e-3, 9, (R)0.0, &a) ==
+            DSMC_STATUS_INVALID_KIND,
+        "actuation kind 9");
+  CHECK(T(dsmc_step_actuated)(&told, &in.m, &in.r, &in.model, (R)1e-3, DSMC_ACTUATION_APPLIED, NAN_R,
+                              &a) == DSMC_STATUS_NON_FINITE,
+        "applied NaN");
+  CHECK(memcmp(&before, &told, sizeof told) == 0, "refused actuated steps change nothing");
+  R pushed = a.u_dot > (R)0.0 ? a.u - (R)0.5 : a.u + (R)0.5; /* short of u, against the push */
+  CHECK(T(dsmc_step_actuated)(&told, &in.m, &in.r, &in.model, (R)1e-3, DSMC_ACTUATION_APPLIED, pushed,
+                              &a) == DSMC_STATUS_OK,
+        "step_actuated(applied short of u)");
+  CHECK(fabs((double)(a.u - (pushed + (R)1e-3 * a.u_dot))) <= 1e-5 * (1.0 + fabs((double)a.u)),
+        "continues from the applied u: %g from %g", (double)a.u, (double)pushed);
+  CHECK(T(dsmc_step_actuated)(&told, &in.m, &in.r, &in.model, (R)1e-3, DSMC_ACTUATION_SATURATED,
+                              (R)0.0, &a) == DSMC_STATUS_OK,
+        "step_actuated(saturated)");
 
   /* Estimators: the bounds of their parameters, and position-only control of the paper's loop. */
   T(dsmc_estimator) e;

@@ -106,12 +106,13 @@ static void check_names(void) {
       {DSMC_STATUS_OVERFLOW, "DSMC_STATUS_OVERFLOW"},
       {DSMC_STATUS_DIVERGED, "DSMC_STATUS_DIVERGED"},
       {DSMC_STATUS_STOPPED, "DSMC_STATUS_STOPPED"},
+      {DSMC_STATUS_UNSUPPORTED, "DSMC_STATUS_UNSUPPORTED"},
       {DSMC_STATUS_NULL_POINTER, "DSMC_STATUS_NULL_POINTER"},
       {DSMC_STATUS_MISALIGNED_POINTER, "DSMC_STATUS_MISALIGNED_POINTER"},
       {DSMC_STATUS_NOT_INITIALISED, "DSMC_STATUS_NOT_INITIALISED"},
       {DSMC_STATUS_INVALID_KIND, "DSMC_STATUS_INVALID_KIND"},
       {1, "DSMC_STATUS_UNKNOWN"},
-      {-15, "DSMC_STATUS_UNKNOWN"},
+      {-16, "DSMC_STATUS_UNKNOWN"},
   };
   for (unsigned i = 0; i < sizeof names / sizeof names[0]; i++)
     CHECK(strcmp(dsmc_status_name(names[i].code), names[i].name) == 0, "dsmc_status_name(%d) = %s",
@@ -131,8 +132,8 @@ static void check_names(void) {
 }
 
 int main(void) {
-  _Static_assert(sizeof(dsmc_controller_f32) == 140 && _Alignof(dsmc_controller_f32) == 4, "f32 layout");
-  _Static_assert(sizeof(dsmc_controller_f64) == 280 && _Alignof(dsmc_controller_f64) == 8, "f64 layout");
+  _Static_assert(sizeof(dsmc_controller_f32) == 152 && _Alignof(dsmc_controller_f32) == 4, "f32 layout");
+  _Static_assert(sizeof(dsmc_controller_f64) == 304 && _Alignof(dsmc_controller_f64) == 8, "f64 layout");
   int trajectories = check_trajectory_f64();
   trajectories &= check_trajectory_f32();
   CHECK(trajectories, "the trajectories");

@@ -67,6 +67,10 @@ from dsmc._dsmc import (
 from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
 from dsmc.sweep import Sweep, sweep
 
+# Actuators as they are (issue 22): a delay, quantization, slew limit, lag and limit between the
+# controller and the plant in simulate and sweep.
+from dsmc._dsmc import Actuator, Schedule
+
 # Tuning at scale (issue 15): CMA-ES over Monte Carlo plant sets (needs the ``tune`` extra to run).
 from dsmc.tune import tune
 from dsmc.tuning import RobustCost, Space, TuneResult
@@ -112,5 +116,7 @@ __all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "Sweep
 __all__ += ["RobustCost", "Space", "TuneResult", "tune"]
 
 __all__ += ["Differentiator", "Estimator", "FilteredDifference", "Observer"]
+
+__all__ += ["Actuator", "Schedule"]
 
 __all__ += ["check_model", "model_from", "model_from_multi"]

@@ -350,6 +350,8 @@ class Controller:
         u0: float | None = ...,
         output_limit: float | None = ...,
         min_input_gain: float | None = ...,
+        rate_limit: float | None = ...,
+        discretization: Literal["explicit", "implicit"] | None = ...,
     ) -> None:
         """Defaults: the paper's gains, T = 1 s, adaptation "recommended" ("fixed" when chi is
         given), saturation with phi 0.05, psi 4.5, chi^(0) 0, d_max 1.2, d_rate_max 1.6,
@@ -369,11 +371,15 @@ class Controller:
         *,
         estimator: Estimator | None = None,
         check_model: bool = True,
+        applied: float | None = None,
+        saturated: bool = False,
     ) -> StepOutput:
         """One sample: the law at x (the position x1 alone with an estimator, which this steps
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
-        first time a step uses it, unless check_model=False. On error nothing changes."""
+        first time a step uses it, unless check_model=False. `applied`: the u the actuator held
+        over the interval that just ended, continued from without winding int(s) and chi^ up;
+        `saturated=True`: it held u at a limit the controller is not told. On error nothing changes."""
     def begin(
         self,
         t: float,
@@ -427,9 +433,14 @@ class Controller:
         u0: float | None = ...,
         output_limit: float | None = ...,
         min_input_gain: float | None = ...,
+        rate_limit: float | None = ...,
+        discretization: Literal["explicit", "implicit"] | None = ...,
     ) -> None:
         """A bumpless change of settings: the constructor's keywords, each replacing the present
         value; u and chi^ go on and the next step fits a new terminal function."""
+    def set_gains(self, gains: Gains) -> None:
+        """A continuous change of gains (a schedule's, every sample): u, int(s), chi^ and the
+        terminal function go on."""
     def copy(self) -> Controller:
         """An independent copy, state included."""
     def __eq__(self, other: object) -> bool: ...
@@ -491,6 +502,12 @@ class Controller:
     @property
     def min_input_gain(self) -> float:
         """A step fails where |b(x, t)| < min_input_gain."""
+    @property
+    def rate_limit(self) -> float | None:
+        """The bound r on |u'|, or None."""
+    @property
+    def discretization(self) -> Literal["explicit", "implicit"]:
+        """How a step evaluates the switching term."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
@@ -508,6 +525,9 @@ class Simulation:
     @property
     def u(self) -> _F64 | None:
         """The control (continuous: u(t); sampled: the value held over [t, t + dt])."""
+    @property
+    def u_applied(self) -> _F64 | None:
+        """The u the plant was given: u through the actuator model (u itself without one)."""
     @property
     def u_dot(self) -> _F64 | None:
         """u'."""
@@ -568,7 +588,7 @@ class Simulation:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 _Signal = Literal[
-    "x", "u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration", "s",
+    "x", "u", "u_applied", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration", "s",
     "s_dot", "sigma", "chi_hat", "chi_hat_dot", "saturated", "reference", "terminal", "t",
 ]
 
@@ -594,6 +614,7 @@ def simulate(
     band: float | None = None,
     cutoff_hz: float | None = None,
     check_model: bool = True,
+    actuator: Actuator | None = None,
 ) -> Simulation:
     """The closed loop in Rust from x0 over `horizon` seconds (defaults: continuous, measured, one
     plant substep up to 100000, t0 = 0, warmup 0.05 s, record "all"). The controller passed in is
@@ -601,6 +622,60 @@ def simulate(
     `windows=L` puts the metrics of each window (t0 + k L, t0 + (k + 1) L] in sim.windows (options
     after, band, cutoff_hz as in metrics). A Python plant is checked once by
     dsmc.modeling.check_model unless check_model=False."""
+
+@final
+class Actuator:
+    """An actuator between the controller and the plant of a sampled simulation: per sample,
+    delay (samples, at most 16), quantization, slew limit, first-order lag, limit, in that order;
+    with report_applied the controller is told what was applied."""
+
+    def __init__(
+        self,
+        *,
+        rate_limit: float | None = None,
+        lag: float | None = None,
+        delay_samples: int | None = None,
+        quantization: float | None = None,
+        limit: float | None = None,
+        report_applied: bool = False,
+    ) -> None: ...
+    @property
+    def rate_limit(self) -> float | None:
+        """The slew limit r (|du| <= r dt per sample), or None."""
+    @property
+    def lag(self) -> float | None:
+        """The lag's time constant, s, or None."""
+    @property
+    def delay_samples(self) -> int:
+        """The transport delay, in samples."""
+    @property
+    def quantization(self) -> float | None:
+        """The quantization step, or None."""
+    @property
+    def limit(self) -> float | None:
+        """The bound on the applied |u|, or None."""
+    @property
+    def report_applied(self) -> bool:
+        """Whether the controller is told the applied u."""
+    def __eq__(self, other: object) -> bool: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the constructor's keywords."""
+
+@final
+class Schedule:
+    """Gains at breakpoints of a scheduling variable, interpolated linearly (held outside them)."""
+
+    def __init__(self, breakpoints: Sequence[float], gains: Sequence[Gains]) -> None: ...
+    def gains_at(self, p: float) -> Gains:
+        """The gains at the scheduling variable's value p."""
+    @property
+    def breakpoints(self) -> list[float]:
+        """The breakpoints."""
+    @property
+    def gains(self) -> list[Gains]:
+        """The gains at the breakpoints."""
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        """Pickling, copy.copy and copy.deepcopy: the constructor's arguments."""
 
 # N coupled channels (issue 6) ------------------------------------------------------------------
 
@@ -1058,6 +1133,7 @@ class Smc:
         switching: Literal["sign", "saturation"] | None = None,
         phi: float | None = None,
         output_limit: float | None = None,
+        discretization: Literal["explicit", "implicit"] | None = None,
     ) -> None: ...
     def step(
         self,
@@ -1087,6 +1163,9 @@ class Smc:
     def phi(self) -> float | None:
         """The boundary-layer thickness phi (default 0.05), or None for sign switching."""
     @property
+    def discretization(self) -> Literal["explicit", "implicit"]:
+        """"explicit" or "implicit" (solved per sample, Acary and Brogliato 2010)."""
+    @property
     def output_limit(self) -> float | None:
         """The bound on |u|, or None."""
     @property
@@ -1105,6 +1184,7 @@ class SuperTwisting:
         lambda_: float | None = None,
         alpha: float | None = None,
         output_limit: float | None = None,
+        discretization: Literal["explicit", "implicit"] | None = None,
     ) -> None: ...
     def step(
         self,
@@ -1130,6 +1210,9 @@ class SuperTwisting:
     @property
     def alpha(self) -> float:
         """alpha > 0 of v' = -alpha sgn(s) (default 3.3)."""
+    @property
+    def discretization(self) -> Literal["explicit", "implicit"]:
+        """"explicit" or "implicit" (Brogliato, Polyakov and Efimov 2020)."""
     @property
     def output_limit(self) -> float | None:
         """The bound on |u|, or None."""
@@ -1298,6 +1381,7 @@ def sweep_local(
     threads: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     seed_offset: int = 0,
+    actuator: Actuator | None = None,
 ) -> dict[str, object]:
     """The engine of dsmc.sweep: every controller on every plant in this process, the metrics as
     (controllers, plants) arrays with completed and errors; plant j draws its noise from

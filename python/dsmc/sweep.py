@@ -130,6 +130,7 @@ def sweep(
     progress: Callable[[int, int], object] | None = None,
     executor: Executor | None = None,
     chunks: int | None = None,
+    actuator: Any = None,
 ) -> Sweep:
     """Runs every controller on every plant from x0 and returns the metrics of each run.
 
@@ -140,7 +141,8 @@ def sweep(
     nominal pendulum every controller sees (e.g. the paper's, while the plants' masses differ);
     None: each plant's own. `reference`, `horizon`, `dt`, `mode`, `acceleration`,
     `plant_substeps`, `noise`, `estimator`, `warmup` as for `simulate`; the runs on plant j draw
-    their noise from seed + j, so on one plant every controller meets the same noise. The metrics
+    their noise from seed + j, so on one plant every controller meets the same noise. `actuator`:
+    an Actuator between each controller and its plant, as for `simulate`. The metrics
     are those of `metrics` (`after`, `band`, `cutoff_hz`) on the true error and the applied u.
 
     `threads`: worker threads for the pendulums (None: one per core; 1: in order on one thread).
@@ -168,6 +170,7 @@ def sweep(
         band=band,
         cutoff_hz=cutoff_hz,
         threads=threads,
+        actuator=actuator,
     )
     if executor is None:
         if chunks is not None:

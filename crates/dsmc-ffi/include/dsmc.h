@@ -28,14 +28,14 @@
 #include <stdint.h>
 
 /**
- * Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 136 bytes.
+ * Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 148 bytes.
  */
-#define DSMC_CONTROLLER_F32_WORDS 34
+#define DSMC_CONTROLLER_F32_WORDS 37
 
 /**
- * Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 272 bytes.
+ * Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 296 bytes.
  */
-#define DSMC_CONTROLLER_F64_WORDS 34
+#define DSMC_CONTROLLER_F64_WORDS 37
 
 /**
  * Storage words (`uint64_t`) of a `dsmc_estimator_f32`: `Estimator<f32>` is 96 bytes on a 64-bit
@@ -57,6 +57,32 @@
  * `dsmc_config_*.switching`: the boundary layer sat(sigma / phi), eq. (28).
  */
 #define DSMC_SWITCHING_SATURATION 2
+
+/**
+ * `dsmc_config_*.discretization`: the switching term at the sample's sigma (the paper's).
+ */
+#define DSMC_DISCRETIZATION_EXPLICIT 1
+
+/**
+ * `dsmc_config_*.discretization`: the switching term solved implicitly per sample on the model
+ * (Acary and Brogliato 2010): on the sliding set it takes the value in [-chi, chi] that lands on 0.
+ */
+#define DSMC_DISCRETIZATION_IMPLICIT 2
+
+/**
+ * `dsmc_step_actuated_*`: the actuator applied the controller's own u (as `dsmc_step_*`).
+ */
+#define DSMC_ACTUATION_COMMANDED 1
+
+/**
+ * `dsmc_step_actuated_*`: the actuator applied `applied` over the interval that just ended.
+ */
+#define DSMC_ACTUATION_APPLIED 2
+
+/**
+ * `dsmc_step_actuated_*`: the actuator held u at a limit the controller is not told of.
+ */
+#define DSMC_ACTUATION_SATURATED 3
 
 /**
  * `dsmc_config_*.adaptation`: a fixed switching gain chi (Theorem 1).
@@ -142,6 +168,11 @@ enum dsmc_status
    * A simulation was stopped by its caller (simulation only; not returned by this API).
    */
   DSMC_STATUS_STOPPED = -14,
+  /**
+   * The controller does not implement what was asked of it (simulation only; not returned by
+   * this API).
+   */
+  DSMC_STATUS_UNSUPPORTED = -15,
   /**
    * A required pointer argument is NULL.
    */
@@ -264,6 +295,15 @@ typedef struct dsmc_config_f32 {
    * A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
    */
   float min_input_gain;
+  /**
+   * |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+   * while u' is clipped; +INFINITY for none. Paper: none.
+   */
+  float rate_limit;
+  /**
+   * `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+   */
+  uint32_t discretization;
 } dsmc_config_f32;
 
 /**
@@ -377,7 +417,7 @@ typedef struct dsmc_output_f32 {
    */
   float u;
   /**
-   * u' as integrated: the law (13), or 0 while the output limit holds u.
+   * u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
    */
   float u_dot;
   /**
@@ -441,7 +481,8 @@ typedef struct dsmc_output_f32 {
    */
   float chi_hat_dot;
   /**
-   * True while the output limit holds u (anti-windup active).
+   * True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+   * clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
    */
   bool saturated;
 } dsmc_output_f32;
@@ -579,6 +620,15 @@ typedef struct dsmc_config_f64 {
    * A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
    */
   double min_input_gain;
+  /**
+   * |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+   * while u' is clipped; +INFINITY for none. Paper: none.
+   */
+  double rate_limit;
+  /**
+   * `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+   */
+  uint32_t discretization;
 } dsmc_config_f64;
 
 /**
@@ -692,7 +742,7 @@ typedef struct dsmc_output_f64 {
    */
   double u;
   /**
-   * u' as integrated: the law (13), or 0 while the output limit holds u.
+   * u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
    */
   double u_dot;
   /**
@@ -756,7 +806,8 @@ typedef struct dsmc_output_f64 {
    */
   double chi_hat_dot;
   /**
-   * True while the output limit holds u (anti-windup active).
+   * True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+   * clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
    */
   bool saturated;
 } dsmc_output_f64;
@@ -883,6 +934,24 @@ dsmc_status dsmc_init_f32(struct dsmc_controller_f32 *c, const struct dsmc_confi
  * argument.
  */
 dsmc_status dsmc_step_f32(struct dsmc_controller_f32 *c, const struct dsmc_measurement_f32 *m, const struct dsmc_reference_f32 *r, const struct dsmc_model_f32 *model, float dt, struct dsmc_output_f32 *out);
+
+/**
+ * `dsmc_step_f32` told what the actuator did with the u of the previous step: `kind`
+ * `DSMC_ACTUATION_COMMANDED` is `dsmc_step_f32`; `DSMC_ACTUATION_APPLIED`, the actuator applied
+ * `applied` over the interval that just ended (a downstream limiter, an override, a current
+ * limit): the controller continues from it (clamped to its output limit) and holds int(s) and
+ * chi^ while it falls short of the controller's u in the direction the law pushes (conditional
+ * integration); `DSMC_ACTUATION_SATURATED`, the actuator held u at a limit the controller is not
+ * told of: u', int(s) and chi^ held while the law pushes |u| further. `applied` is read only for
+ * `DSMC_ACTUATION_APPLIED`.
+ *
+ * Errors, with nothing written: as `dsmc_step_f32`, an unknown `kind` (INVALID_KIND), or a
+ * non-finite `applied` (NON_FINITE).
+ *
+ * # Safety
+ * As `dsmc_step_f32`.
+ */
+dsmc_status dsmc_step_actuated_f32(struct dsmc_controller_f32 *c, const struct dsmc_measurement_f32 *m, const struct dsmc_reference_f32 *r, const struct dsmc_model_f32 *model, float dt, uint32_t kind, float applied, struct dsmc_output_f32 *out);
 
 /**
  * Computes the step `dsmc_step_f32` would take with these arguments on a copy of `*c` (which
@@ -1074,6 +1143,14 @@ dsmc_status dsmc_init_f64(struct dsmc_controller_f64 *c, const struct dsmc_confi
  * As `dsmc_step_f32`.
  */
 dsmc_status dsmc_step_f64(struct dsmc_controller_f64 *c, const struct dsmc_measurement_f64 *m, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, struct dsmc_output_f64 *out);
+
+/**
+ * As `dsmc_step_actuated_f32`, in double precision.
+ *
+ * # Safety
+ * As `dsmc_step_f32`.
+ */
+dsmc_status dsmc_step_actuated_f64(struct dsmc_controller_f64 *c, const struct dsmc_measurement_f64 *m, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, uint32_t kind, double applied, struct dsmc_output_f64 *out);
 
 /**
  * As `dsmc_explain_step_f32`, in double precision.

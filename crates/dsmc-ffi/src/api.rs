@@ -14,7 +14,10 @@ use dsmc_core::Config;
 use crate::handle::{dsmc_controller_f32, dsmc_controller_f64, dsmc_estimator_f32, dsmc_estimator_f64};
 use crate::ops::{self, Kind};
 use crate::status::{self, dsmc_status, status};
-use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
+use crate::types::{
+    DSMC_ACTUATION_COMMANDED, dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference,
+    dsmc_state,
+};
 
 /// The name of a status code as a static NUL-terminated string, e.g. "DSMC_STATUS_NON_FINITE" for
 /// `DSMC_STATUS_NON_FINITE`, or "DSMC_STATUS_UNKNOWN" for a value that is no code. Never NULL.
@@ -129,7 +132,36 @@ pub unsafe extern "C" fn dsmc_step_f32(
     out: *mut dsmc_output<f32>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, out) })
+    status(unsafe { ops::step(c, m, r, model, dt, (DSMC_ACTUATION_COMMANDED, 0.0), out) })
+}
+
+/// `dsmc_step_f32` told what the actuator did with the u of the previous step: `kind`
+/// `DSMC_ACTUATION_COMMANDED` is `dsmc_step_f32`; `DSMC_ACTUATION_APPLIED`, the actuator applied
+/// `applied` over the interval that just ended (a downstream limiter, an override, a current
+/// limit): the controller continues from it (clamped to its output limit) and holds int(s) and
+/// chi^ while it falls short of the controller's u in the direction the law pushes (conditional
+/// integration); `DSMC_ACTUATION_SATURATED`, the actuator held u at a limit the controller is not
+/// told of: u', int(s) and chi^ held while the law pushes |u| further. `applied` is read only for
+/// `DSMC_ACTUATION_APPLIED`.
+///
+/// Errors, with nothing written: as `dsmc_step_f32`, an unknown `kind` (INVALID_KIND), or a
+/// non-finite `applied` (NON_FINITE).
+///
+/// # Safety
+/// As `dsmc_step_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_step_actuated_f32(
+    c: *mut dsmc_controller_f32,
+    m: *const dsmc_measurement<f32>,
+    r: *const dsmc_reference<f32>,
+    model: *const dsmc_model<f32>,
+    dt: f32,
+    kind: u32,
+    applied: f32,
+    out: *mut dsmc_output<f32>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `step`'s.
+    status(unsafe { ops::step(c, m, r, model, dt, (kind, applied), out) })
 }
 
 /// Computes the step `dsmc_step_f32` would take with these arguments on a copy of `*c` (which
@@ -443,7 +475,26 @@ pub unsafe extern "C" fn dsmc_step_f64(
     out: *mut dsmc_output<f64>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, out) })
+    status(unsafe { ops::step(c, m, r, model, dt, (DSMC_ACTUATION_COMMANDED, 0.0), out) })
+}
+
+/// As `dsmc_step_actuated_f32`, in double precision.
+///
+/// # Safety
+/// As `dsmc_step_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_step_actuated_f64(
+    c: *mut dsmc_controller_f64,
+    m: *const dsmc_measurement<f64>,
+    r: *const dsmc_reference<f64>,
+    model: *const dsmc_model<f64>,
+    dt: f64,
+    kind: u32,
+    applied: f64,
+    out: *mut dsmc_output<f64>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `step`'s.
+    status(unsafe { ops::step(c, m, r, model, dt, (kind, applied), out) })
 }
 
 /// As `dsmc_explain_step_f32`, in double precision.

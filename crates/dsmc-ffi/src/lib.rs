@@ -38,8 +38,10 @@ pub use handle::{
 };
 pub use status::dsmc_status;
 pub use types::{
-    DSMC_ADAPTATION_ADAPTIVE, DSMC_ADAPTATION_FIXED, DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN,
-    dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
+    DSMC_ACTUATION_APPLIED, DSMC_ACTUATION_COMMANDED, DSMC_ACTUATION_SATURATED, DSMC_ADAPTATION_ADAPTIVE,
+    DSMC_ADAPTATION_FIXED, DSMC_DISCRETIZATION_EXPLICIT, DSMC_DISCRETIZATION_IMPLICIT,
+    DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN, dsmc_config, dsmc_measurement, dsmc_model, dsmc_output,
+    dsmc_reference, dsmc_state,
 };
 
 /// The two precisions, and the caller-owned structs of each.

@@ -10,7 +10,9 @@ use dsmc_core::{Config, Controller, Differentiator, Estimator, FilteredDifferenc
 use crate::Float;
 use crate::handle::{borrowed, init, input, output, text, value, value_mut};
 use crate::status::{CBuffer, Fault};
-use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
+use crate::types::{
+    actuation, dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
+};
 
 type Ctl<R> = <R as Float>::Controller;
 type Est<R> = <R as Float>::Estimator;
@@ -59,7 +61,8 @@ pub(crate) unsafe fn init_controller<R: Float>(
     Ok(())
 }
 
-/// `dsmc_step_*`.
+/// `dsmc_step_*` and `dsmc_step_actuated_*` (`kind` a `DSMC_ACTUATION_*`, `applied` read for
+/// `DSMC_ACTUATION_APPLIED` only).
 ///
 /// # Safety
 /// Each pointer NULL or valid for its type (the controller initialised, or refused by its tag), and
@@ -71,8 +74,10 @@ pub(crate) unsafe fn step<R: Float>(
     r: *const dsmc_reference<R>,
     model: *const dsmc_model<R>,
     dt: R,
+    (kind, applied): (u32, R),
     out: *mut dsmc_output<R>,
 ) -> Result<(), Fault> {
+    let actuation = actuation(kind, applied)?;
     // SAFETY: forwarded, for each pointer.
     let (m, r, model) =
         unsafe { (input(m, "measurement")?, borrowed(r, "reference")?, borrowed(model, "model")?) };
@@ -80,7 +85,7 @@ pub(crate) unsafe fn step<R: Float>(
     let out = unsafe { output(out, "out") }?;
     // SAFETY: forwarded.
     let controller = unsafe { value_mut::<Ctl<R>>(c, "controller") }?;
-    let o = controller.step(&m.to_core(), r.as_core(), model.as_core(), dt)?;
+    let o = controller.step_actuated(&m.to_core(), r.as_core(), model.as_core(), dt, actuation)?;
     out.write(dsmc_output::from_core(&o));
     Ok(())
 }

@@ -262,7 +262,7 @@ mod tests {
             assert_eq!(std::format!("{s:?}"), camel);
         }
         assert_eq!(name(1), None);
-        assert_eq!(name(-15), None);
+        assert_eq!(name(-16), None);
     }
 
     #[test]

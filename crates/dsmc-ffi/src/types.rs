@@ -5,7 +5,8 @@
 //! conversion, never Rust enums or `bool`s.
 
 use dsmc_core::{
-    Adaptation, Config, DriftGuard, Gains, Measurement, Model, Output, ReferenceValues, State, Switching,
+    Actuation, Adaptation, Config, Discretization, DriftGuard, Gains, Measurement, Model, Output,
+    ReferenceValues, State, Switching,
 };
 
 use crate::Float;
@@ -15,6 +16,17 @@ use crate::status::Fault;
 pub const DSMC_SWITCHING_SIGN: u32 = 1;
 /// `dsmc_config_*.switching`: the boundary layer sat(sigma / phi), eq. (28).
 pub const DSMC_SWITCHING_SATURATION: u32 = 2;
+/// `dsmc_config_*.discretization`: the switching term at the sample's sigma (the paper's).
+pub const DSMC_DISCRETIZATION_EXPLICIT: u32 = 1;
+/// `dsmc_config_*.discretization`: the switching term solved implicitly per sample on the model
+/// (Acary and Brogliato 2010): on the sliding set it takes the value in [-chi, chi] that lands on 0.
+pub const DSMC_DISCRETIZATION_IMPLICIT: u32 = 2;
+/// `dsmc_step_actuated_*`: the actuator applied the controller's own u (as `dsmc_step_*`).
+pub const DSMC_ACTUATION_COMMANDED: u32 = 1;
+/// `dsmc_step_actuated_*`: the actuator applied `applied` over the interval that just ended.
+pub const DSMC_ACTUATION_APPLIED: u32 = 2;
+/// `dsmc_step_actuated_*`: the actuator held u at a limit the controller is not told of.
+pub const DSMC_ACTUATION_SATURATED: u32 = 3;
 /// `dsmc_config_*.adaptation`: a fixed switching gain chi (Theorem 1).
 pub const DSMC_ADAPTATION_FIXED: u32 = 1;
 /// `dsmc_config_*.adaptation`: chi^' = psi |sigma| (eq. 22, Theorem 2) with the drift guard.
@@ -72,6 +84,11 @@ pub struct dsmc_config<R> {
     pub output_limit: R,
     /// A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
     pub min_input_gain: R,
+    /// |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+    /// while u' is clipped; +INFINITY for none. Paper: none.
+    pub rate_limit: R,
+    /// `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+    pub discretization: u32,
 }
 
 /// What the controller is told at one sample (dsmc-core's `Measurement`). There is no time: the
@@ -132,7 +149,7 @@ pub struct dsmc_model<R> {
 pub struct dsmc_output<R> {
     /// The control to hold until the next step: u(t + dt), clamped to the output limit.
     pub u: R,
-    /// u' as integrated: the law (13), or 0 while the output limit holds u.
+    /// u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
     pub u_dot: R,
     /// Part of u' that cancels the nominal dynamics.
     pub u_dot_equivalent: R,
@@ -164,7 +181,8 @@ pub struct dsmc_output<R> {
     pub chi_hat: R,
     /// chi^' (eq. 22); 0 for a fixed chi or while the output limit holds u.
     pub chi_hat_dot: R,
-    /// True while the output limit holds u (anti-windup active).
+    /// True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+    /// clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
     pub saturated: bool,
 }
 
@@ -178,6 +196,19 @@ pub struct dsmc_state<R> {
     pub integral_s: R,
     /// The switching gain chi^ (or the fixed chi).
     pub chi_hat: R,
+}
+
+/// The core's actuation from a `DSMC_ACTUATION_*` kind and the applied u (read for `APPLIED` only).
+pub(crate) fn actuation<R: Float>(kind: u32, applied: R) -> Result<Actuation<R>, Fault> {
+    match kind {
+        DSMC_ACTUATION_COMMANDED => Ok(Actuation::Commanded),
+        DSMC_ACTUATION_APPLIED => Ok(Actuation::Applied(applied)),
+        DSMC_ACTUATION_SATURATED => Ok(Actuation::Saturated),
+        _ => Err(Fault::InvalidKind(
+            "actuation",
+            "DSMC_ACTUATION_COMMANDED (1), DSMC_ACTUATION_APPLIED (2) or DSMC_ACTUATION_SATURATED (3)",
+        )),
+    }
 }
 
 /// `x`, or `None` for +INFINITY (the C spelling of "no limit").
@@ -228,6 +259,16 @@ impl<R: Float> dsmc_config<R> {
                 ));
             }
         };
+        let discretization = match self.discretization {
+            DSMC_DISCRETIZATION_EXPLICIT => Discretization::Explicit,
+            DSMC_DISCRETIZATION_IMPLICIT => Discretization::Implicit,
+            _ => {
+                return Err(Fault::InvalidKind(
+                    "discretization",
+                    "DSMC_DISCRETIZATION_EXPLICIT (1) or DSMC_DISCRETIZATION_IMPLICIT (2)",
+                ));
+            }
+        };
         Ok(Config {
             gains,
             switching,
@@ -235,6 +276,8 @@ impl<R: Float> dsmc_config<R> {
             terminal_time: self.terminal_time,
             u0: self.u0,
             output_limit: limit(self.output_limit),
+            rate_limit: limit(self.rate_limit),
+            discretization,
             min_input_gain: self.min_input_gain,
         })
     }
@@ -281,6 +324,11 @@ impl<R: Float> dsmc_config<R> {
             u0: c.u0,
             output_limit: c.output_limit.unwrap_or(R::infinity()),
             min_input_gain: c.min_input_gain,
+            rate_limit: c.rate_limit.unwrap_or(R::infinity()),
+            discretization: match c.discretization {
+                Discretization::Explicit => DSMC_DISCRETIZATION_EXPLICIT,
+                Discretization::Implicit => DSMC_DISCRETIZATION_IMPLICIT,
+            },
         }
     }
 }

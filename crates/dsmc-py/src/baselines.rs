@@ -2,7 +2,7 @@
 //! simulate paths as the paper's: conventional SMC, super-twisting and PID.
 
 use dsmc_core::baselines::{Pid, PidGains, Smc, SmcGains, SuperTwisting, SuperTwistingGains};
-use dsmc_core::{ControlLaw, Measurement, Switching};
+use dsmc_core::{ControlLaw, Discretization, Measurement, Switching};
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -98,12 +98,15 @@ macro_rules! baseline_methods {
         impl Pickle for $class {
             fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
                 let b = object.borrow();
-                (Self::gains_state(b.inner.gains()), b.output_limit, b.inner.parts()).into_bound_py_any(object.py())
+                let implicit = <Self as Baseline>::law_discretization(&b.inner) == Discretization::Implicit;
+                (Self::gains_state(b.inner.gains()), b.output_limit, b.inner.parts(), implicit)
+                    .into_bound_py_any(object.py())
             }
 
             fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-                let (gains, output_limit, (v, held)) = state.extract()?;
+                let (gains, output_limit, (v, held), implicit): (_, _, _, bool) = state.extract()?;
                 let initial = <Self as Baseline>::Law::new(Self::gains_from(gains), output_limit).map_err(core_error)?;
+                let initial = Self::discretized(initial, implicit)?;
                 let inner = initial.with_parts(v, held).map_err(core_error)?;
                 crate::pickle::object(py, Self { inner, initial, output_limit })
             }
@@ -128,6 +131,41 @@ pub trait Baseline {
     type GainsState;
     fn gains_state(gains: &Self::Gains) -> Self::GainsState;
     fn gains_from(state: Self::GainsState) -> Self::Gains;
+    /// How a step evaluates the law's discontinuous term (explicit for a law without one).
+    fn law_discretization(_: &Self::Law) -> Discretization {
+        Discretization::Explicit
+    }
+    /// The law with its discontinuous term implicit (`implicit`) or explicit; an error for a law
+    /// without one asked to be implicit.
+    fn discretized(law: Self::Law, implicit: bool) -> PyResult<Self::Law> {
+        if implicit {
+            Err(conflict_error("this law has no discontinuous term to discretize implicitly"))
+        } else {
+            Ok(law)
+        }
+    }
+}
+
+/// The `discretization=` keyword: "explicit" (default) or "implicit".
+fn discretization_arg(value: Option<&Bound<'_, PyAny>>) -> PyResult<Discretization> {
+    match value.filter(|v| !v.is_none()) {
+        None => Ok(Discretization::Explicit),
+        Some(v) => {
+            match v.extract::<String>().map_err(|_| type_error("discretization", "a string", v))?.as_str() {
+                "explicit" => Ok(Discretization::Explicit),
+                "implicit" => Ok(Discretization::Implicit),
+                other => Err(choice_error("discretization", "\"explicit\", \"implicit\"", other)),
+            }
+        }
+    }
+}
+
+/// "explicit" or "implicit".
+fn discretization_name(d: Discretization) -> &'static str {
+    match d {
+        Discretization::Explicit => "explicit",
+        Discretization::Implicit => "implicit",
+    }
 }
 
 /// Conventional sliding mode control: s = c e + e', u = b^-1 (x1d'' - f - c e' - k sw(s)).
@@ -168,6 +206,18 @@ impl Baseline for PySmc {
     fn gains_from((c, k, phi): Self::GainsState) -> SmcGains<f64> {
         SmcGains { c, k, switching: phi.map_or(Switching::Sign, |phi| Switching::Saturation { phi }) }
     }
+
+    fn law_discretization(law: &Smc<f64>) -> Discretization {
+        law.discretization()
+    }
+
+    fn discretized(law: Smc<f64>, implicit: bool) -> PyResult<Smc<f64>> {
+        Ok(law.with_discretization(if implicit {
+            Discretization::Implicit
+        } else {
+            Discretization::Explicit
+        }))
+    }
 }
 
 baseline_methods!(
@@ -175,13 +225,14 @@ baseline_methods!(
     "One sample at time t and measured state x = (x1, x2): the law, held until the next call. Arguments as for Controller.step (`acceleration` is not used by this law). On any error the controller is left as it was.",
     {
         #[new]
-        #[pyo3(signature = (*, c=None, k=None, switching=None, phi=None, output_limit=None))]
+        #[pyo3(signature = (*, c=None, k=None, switching=None, phi=None, output_limit=None, discretization=None))]
         fn new(
             c: Option<&Bound<'_, PyAny>>,
             k: Option<&Bound<'_, PyAny>>,
             switching: Option<&Bound<'_, PyAny>>,
             phi: Option<&Bound<'_, PyAny>>,
             output_limit: Option<&Bound<'_, PyAny>>,
+            discretization: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
             let phi = optional_number(phi, "phi")?;
             let kind = match switching.filter(|s| !s.is_none()) {
@@ -203,8 +254,16 @@ baseline_methods!(
                 switching,
             };
             let output_limit = optional_number(output_limit, "output_limit")?;
-            let inner = Smc::new(gains, output_limit).map_err(core_error)?;
+            let inner = Smc::new(gains, output_limit)
+                .map_err(core_error)?
+                .with_discretization(discretization_arg(discretization)?);
             Ok(Self { inner, initial: inner, output_limit })
+        }
+
+        /// "explicit" (sw at the sample's s) or "implicit" (solved per sample, Acary and Brogliato 2010).
+        #[getter]
+        fn discretization(&self) -> &'static str {
+            discretization_name(self.inner.discretization())
         }
 
         /// Slope c > 0 of s = c e + e'.
@@ -239,12 +298,13 @@ baseline_methods!(
 
         fn __repr__(&self) -> String {
             format!(
-                "Smc(c={:?}, k={:?}, switching='{}', phi={}, output_limit={}, u={:?})",
+                "Smc(c={:?}, k={:?}, switching='{}', phi={}, output_limit={}, discretization='{}', u={:?})",
                 self.c(),
                 self.k(),
                 self.switching(),
                 optional(self.phi()),
                 optional(self.output_limit),
+                self.discretization(),
                 self.inner.held()
             )
         }
@@ -282,6 +342,18 @@ impl Baseline for PySuperTwisting {
     fn gains_from((c, lambda, alpha): Self::GainsState) -> SuperTwistingGains<f64> {
         SuperTwistingGains { c, lambda, alpha }
     }
+
+    fn law_discretization(law: &SuperTwisting<f64>) -> Discretization {
+        law.discretization()
+    }
+
+    fn discretized(law: SuperTwisting<f64>, implicit: bool) -> PyResult<SuperTwisting<f64>> {
+        Ok(law.with_discretization(if implicit {
+            Discretization::Implicit
+        } else {
+            Discretization::Explicit
+        }))
+    }
 }
 
 baseline_methods!(
@@ -289,12 +361,13 @@ baseline_methods!(
     "One sample at time t and measured state x = (x1, x2), as Controller.step; integrates v over dt (explicit Euler). On any error the controller is left as it was.",
     {
         #[new]
-        #[pyo3(signature = (*, c=None, lambda_=None, alpha=None, output_limit=None))]
+        #[pyo3(signature = (*, c=None, lambda_=None, alpha=None, output_limit=None, discretization=None))]
         fn new(
             c: Option<&Bound<'_, PyAny>>,
             lambda_: Option<&Bound<'_, PyAny>>,
             alpha: Option<&Bound<'_, PyAny>>,
             output_limit: Option<&Bound<'_, PyAny>>,
+            discretization: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
             let default = SuperTwistingGains::paper_like();
             let gains = SuperTwistingGains {
@@ -303,8 +376,16 @@ baseline_methods!(
                 alpha: optional_number(alpha, "alpha")?.unwrap_or(default.alpha),
             };
             let output_limit = optional_number(output_limit, "output_limit")?;
-            let inner = SuperTwisting::new(gains, output_limit).map_err(core_error)?;
+            let inner = SuperTwisting::new(gains, output_limit)
+                .map_err(core_error)?
+                .with_discretization(discretization_arg(discretization)?);
             Ok(Self { inner, initial: inner, output_limit })
+        }
+
+        /// "explicit" (sgn at the sample's s) or "implicit" (Brogliato, Polyakov and Efimov 2020).
+        #[getter]
+        fn discretization(&self) -> &'static str {
+            discretization_name(self.inner.discretization())
         }
 
         /// Slope c > 0 of s = c e + e'.
@@ -333,11 +414,12 @@ baseline_methods!(
 
         fn __repr__(&self) -> String {
             format!(
-                "SuperTwisting(c={:?}, lambda_={:?}, alpha={:?}, output_limit={}, v={:?}, u={:?})",
+                "SuperTwisting(c={:?}, lambda_={:?}, alpha={:?}, output_limit={}, discretization='{}', v={:?}, u={:?})",
                 self.c(),
                 self.lambda_(),
                 self.alpha(),
                 optional(self.output_limit),
+                self.discretization(),
                 self.v(),
                 self.inner.held()
             )

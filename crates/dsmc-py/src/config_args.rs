@@ -1,7 +1,7 @@
 //! The keywords of `Controller` (and, per channel, `MultiController`) as the core's [`Config`]:
 //! parsed once here for construction and for `reconfigure`, validated by the core.
 
-use dsmc_core::{Adaptation, Config, DriftGuard, Gains, Switching};
+use dsmc_core::{Adaptation, Config, Discretization, DriftGuard, Gains, Switching};
 use pyo3::prelude::*;
 
 use crate::convert::{number, optional_number};
@@ -17,7 +17,7 @@ const PAPER_D_MAX: f64 = 1.2;
 const PAPER_D_RATE_MAX: f64 = 1.6;
 
 /// The keyword names, in signature order (for messages and `MultiController`).
-pub const KEYWORDS: [&str; 16] = [
+pub const KEYWORDS: [&str; 18] = [
     "terminal_time",
     "adaptation",
     "switching",
@@ -34,13 +34,15 @@ pub const KEYWORDS: [&str; 16] = [
     "u0",
     "output_limit",
     "min_input_gain",
+    "rate_limit",
+    "discretization",
 ];
 
 /// The keywords as given (None: not given).
 #[derive(Default)]
 pub struct ConfigArgs<'a, 'py> {
     pub gains: Option<&'a Bound<'py, PyAny>>,
-    pub values: [Option<&'a Bound<'py, PyAny>>; 16],
+    pub values: [Option<&'a Bound<'py, PyAny>>; 18],
 }
 
 impl<'a, 'py> ConfigArgs<'a, 'py> {
@@ -78,6 +80,16 @@ impl<'a, 'py> ConfigArgs<'a, 'py> {
             Some(v) => Some(number(v, "output_limit")?),
             None => base.output_limit,
         };
+        let rate_limit = match self.get("rate_limit") {
+            Some(v) => Some(number(v, "rate_limit")?),
+            None => base.rate_limit,
+        };
+        let discretization = match self.text("discretization")?.as_deref() {
+            Some("explicit") => Discretization::Explicit,
+            Some("implicit") => Discretization::Implicit,
+            Some(other) => return Err(choice_error("discretization", "\"explicit\", \"implicit\"", other)),
+            None => base.discretization,
+        };
         let config = Config {
             gains,
             switching,
@@ -85,6 +97,8 @@ impl<'a, 'py> ConfigArgs<'a, 'py> {
             terminal_time: self.number("terminal_time")?.unwrap_or(base.terminal_time),
             u0: self.number("u0")?.unwrap_or(base.u0),
             output_limit,
+            rate_limit,
+            discretization,
             min_input_gain: self.number("min_input_gain")?.unwrap_or(base.min_input_gain),
         };
         config.validate().map_err(core_error)?;

@@ -1,8 +1,8 @@
 //! The controller a Python loop calls once per sample, and what one step returns.
 
 use dsmc_core::{
-    Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, Output, ReferenceValues,
-    State, Switching,
+    Actuation, Adaptation, Config, ControlLaw, Controller, Discretization, DriftGuard, Measurement, Model,
+    Output, ReferenceValues, State, Switching,
 };
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
@@ -22,7 +22,7 @@ use crate::reference::step_reference;
 /// Controller(gains=Gains.paper(), *, terminal_time=1.0, adaptation="recommended",
 /// switching="saturation", phi=0.05, psi=4.5, chi_hat0=0.0, chi=None, dead_zone=None,
 /// leakage=None, chi_hat_max=None, d_max=1.2, d_rate_max=1.6, disturbance_period=2 pi / 1.5,
-/// u0=0.0, output_limit=None, min_input_gain=sqrt(eps)).
+/// u0=0.0, output_limit=None, min_input_gain=sqrt(eps), rate_limit=None, discretization="explicit").
 ///
 /// Gains, boundary layer and psi default to the paper's Section 4; T = 1 s, u(0) = 0 and
 /// chi^(0) = 0 are dsmc's choices where the paper is silent. The adaptation:
@@ -38,7 +38,11 @@ use crate::reference::step_reference;
 ///
 /// `dead_zone` (no adaptation while |sigma| <= dead_zone), `leakage` and `chi_hat_max` set the
 /// remedies one by one. `switching` is "saturation" (eq. 28, boundary layer phi) or "sign" (eq.
-/// 13). `output_limit` bounds |u| (u' held at 0 while it pushes past it). A step fails where
+/// 13). `output_limit` bounds |u| (u' held at 0 while it pushes past it); `rate_limit` bounds
+/// |u'| (u' clipped inside the integration, so |u(t + dt) - u(t)| <= rate_limit dt; int(s) and chi^
+/// held while it clips). `discretization`: "explicit" (the paper's) or "implicit", the switching
+/// term solved per sample on the model (Acary and Brogliato 2010): with switching="sign" it then
+/// lands sigma on 0 instead of flipping every sample. A step fails where
 /// |b(x, t)| < min_input_gain. Raises DsmcError for an invalid value (every gain must lie in
 /// [1e-9, 1e9], T in [1e-6, 1e6] s, min_input_gain in (0, 1e9]), DsmcTypeError for keywords that
 /// do not go together.
@@ -107,7 +111,14 @@ impl PyController {
     /// `acceleration`: the measured x2', or None to use the nominal f + b u. The first call, and the first after retarget, reconfigure or start_from, fits the
     /// terminal function (s = s' = sigma = 0 there). On any error neither the controller nor the
     /// estimator changes.
-    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true))]
+    ///
+    /// `applied`: what the actuator actually held over the interval that just ended, when it
+    /// differs from this controller's u (a downstream limiter, a safety override, a manual mode):
+    /// the controller continues from it and holds int(s) and chi^ while it falls short of its own
+    /// u in the direction the law pushes (conditional integration), so that nothing winds up.
+    /// `saturated=True`, the cheap form: the actuator held u at a limit the controller is not
+    /// told of (u', int(s) and chi^ held while the law pushes |u| further).
+    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true, applied=None, saturated=false))]
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -119,7 +130,20 @@ impl PyController {
         acceleration: Option<&Bound<'_, PyAny>>,
         estimator: Option<PyRefMut<'_, PyEstimator>>,
         check_model: bool,
+        applied: Option<&Bound<'_, PyAny>>,
+        saturated: bool,
     ) -> PyResult<StepOutput> {
+        let actuation = match (optional_number(applied, "applied")?, saturated) {
+            (Some(_), true) => return Err(conflict_error("give applied or saturated, not both")),
+            (Some(u), false) => Actuation::Applied(u),
+            (None, true) => Actuation::Saturated,
+            (None, false) => Actuation::Commanded,
+        };
+        if estimator.is_some() && actuation != Actuation::Commanded {
+            return Err(conflict_error(
+                "applied and saturated go with a measured state, not with an estimator",
+            ));
+        }
         // t is checked before the reference and the model are evaluated at it, so that a NaN t is
         // named as such (and not accepted when both are given as values).
         let (t, dt) = (crate::errors::finite(number(t, "t")?, "t")?, number(dt, "dt")?);
@@ -140,7 +164,8 @@ impl PyController {
                 let [x1, x2] = state(x, "x")?;
                 let model = model_of(plant, t, [x1, x2], check_model)?;
                 let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
-                self.inner.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
+                let out = self.inner.step_actuated(&m, &reference, &model, dt, actuation);
+                out.map(StepOutput::from).map_err(core_error)
             }
         }
     }
@@ -228,6 +253,16 @@ impl PyController {
         let items = settings_of(settings)?;
         let config = config_args(gains, &items)?.config(self.inner.config(), false)?;
         self.inner.set_config(config).map_err(core_error)
+    }
+
+    /// A continuous change of gains while running, as a gain schedule makes it every sample
+    /// (`set_gains(schedule.gains_at(p))`): u, int(s), chi^ and the terminal function go on, so
+    /// gains that move continuously keep s and sigma continuous, and u never jumps. To restart s
+    /// and sigma at 0 instead, use reconfigure. Raises DsmcError for invalid gains (nothing changes).
+    fn set_gains(&mut self, gains: &Bound<'_, PyAny>) -> PyResult<()> {
+        let gains =
+            *gains.cast::<PyGains>().map_err(|_| crate::errors::type_error("gains", "a Gains", gains))?.get();
+        self.inner.set_gains(gains.into()).map_err(core_error)
     }
 
     /// An independent copy, state included.
@@ -372,6 +407,21 @@ impl PyController {
     #[getter]
     fn min_input_gain(&self) -> f64 {
         self.inner.config().min_input_gain
+    }
+
+    /// The bound r on |u'|, or None.
+    #[getter]
+    fn rate_limit(&self) -> Option<f64> {
+        self.inner.config().rate_limit
+    }
+
+    /// "explicit" (the paper's) or "implicit": how a step evaluates the switching term.
+    #[getter]
+    fn discretization(&self) -> &'static str {
+        match self.inner.config().discretization {
+            Discretization::Explicit => "explicit",
+            Discretization::Implicit => "implicit",
+        }
     }
 
     fn __repr__(&self) -> String {

@@ -1,6 +1,7 @@
 //! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
+mod actuator;
 mod baselines;
 mod bench;
 mod config_args;
@@ -17,6 +18,7 @@ mod noise;
 mod pickle;
 mod plant;
 mod reference;
+mod schedule;
 mod simulate;
 mod studies;
 
@@ -25,6 +27,8 @@ mod studies;
 mod _dsmc {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::actuator::PyActuator;
     #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
@@ -55,6 +59,8 @@ mod _dsmc {
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]
     use crate::reference::PySine;
+    #[pymodule_export]
+    use crate::schedule::PySchedule;
     #[pymodule_export]
     use crate::simulate::{Simulation, simulate};
     #[pymodule_export]

@@ -5,7 +5,9 @@
 //! tampered pickle raises DsmcError and never makes an object the constructors could not.
 //! `copy.copy` and `copy.deepcopy` go through the same `__reduce__`: one path to test.
 
-use dsmc_core::{Adaptation, Clock, Config, DriftGuard, Fit, Gains, Switching, TerminalFunction};
+use dsmc_core::{
+    Adaptation, Clock, Config, Discretization, DriftGuard, Fit, Gains, Switching, TerminalFunction,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use pyo3::{PyClass, PyClassInitializer, intern};
@@ -90,9 +92,17 @@ pub(crate) use pickle_record;
 
 /// A [`Config`] as plain data: (gains kp, ki, kd, g1, g2, gamma, kappa, eta; T; phi, None for sign
 /// switching; (psi, None for a fixed chi; chi^(0) or chi; dead zone; leakage; chi^ bound); u0;
-/// output limit; min |b|).
-pub type ConfigState =
-    ([f64; 8], f64, Option<f64>, (Option<f64>, f64, f64, f64, Option<f64>), f64, Option<f64>, f64);
+/// output limit; min |b|; (rate limit, implicit discretization)).
+pub type ConfigState = (
+    [f64; 8],
+    f64,
+    Option<f64>,
+    (Option<f64>, f64, f64, f64, Option<f64>),
+    f64,
+    Option<f64>,
+    f64,
+    (Option<f64>, bool),
+);
 
 pub fn config_state(c: &Config<f64>) -> ConfigState {
     let g = c.gains;
@@ -107,7 +117,17 @@ pub fn config_state(c: &Config<f64>) -> ConfigState {
         Adaptation::Fixed { chi } => (None, chi, 0.0, 0.0, None),
     };
     let gains = [g.kp, g.ki, g.kd, g.g1, g.g2, g.gamma, g.kappa, g.eta];
-    (gains, c.terminal_time, phi, adaptation, c.u0, c.output_limit, c.min_input_gain)
+    let implicit = c.discretization == Discretization::Implicit;
+    (
+        gains,
+        c.terminal_time,
+        phi,
+        adaptation,
+        c.u0,
+        c.output_limit,
+        c.min_input_gain,
+        (c.rate_limit, implicit),
+    )
 }
 
 /// The [`Config`] of a [`ConfigState`], not yet validated (the controllers' `from_parts` do).
@@ -120,6 +140,7 @@ pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
         u0,
         output_limit,
         min_input_gain,
+        (rate_limit, implicit),
     ) = state;
     let adaptation = match adaptation {
         (Some(psi), chi_hat0, dead_zone, leakage, max) => {
@@ -135,6 +156,8 @@ pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
         terminal_time,
         u0,
         output_limit,
+        rate_limit,
+        discretization: if implicit { Discretization::Implicit } else { Discretization::Explicit },
         min_input_gain,
     })
 }
@@ -200,6 +223,7 @@ pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResul
         gains::PyGains,
         metrics::PyMetrics,
         noise::PyMeasurementNoise,
+        crate::actuator::PyActuator,
         plant::PyModel,
         plant::PyDisturbance,
         plant::PyInvertedPendulum,

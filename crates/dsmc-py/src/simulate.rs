@@ -19,9 +19,10 @@ use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 
 /// The signals a Simulation can hold, their columns per sample, and what each is.
-pub const SIGNALS: [(&str, usize); 18] = [
+pub const SIGNALS: [(&str, usize); 19] = [
     ("x", 2),
     ("u", 1),
+    ("u_applied", 1),
     ("u_dot", 1),
     ("u_dot_equivalent", 1),
     ("u_dot_reaching", 1),
@@ -52,6 +53,8 @@ pub struct Simulation {
     x: Option<Py<PyArray2<f64>>>,
     /// The control: u(t) in continuous mode; in sampled mode the value held over [t, t + dt].
     u: Option<Py<PyArray1<f64>>>,
+    /// The u the plant was given: `u` through the actuator model (equal to `u` without one).
+    u_applied: Option<Py<PyArray1<f64>>>,
     /// u' (the law (13), or 0 while the output limit holds u).
     u_dot: Option<Py<PyArray1<f64>>>,
     /// Part of u' that cancels the nominal dynamics.
@@ -172,6 +175,7 @@ struct Columns {
     t: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
+    u_applied: Vec<f64>,
     u_dot: Vec<f64>,
     u_dot_equivalent: Vec<f64>,
     u_dot_reaching: Vec<f64>,
@@ -230,7 +234,7 @@ impl Columns {
                 $(if chosen.has(stringify!($field)) { reserve(&mut c.$field, $k * n, n)?; })+
             };
         }
-        room!(x: 2, u: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
+        room!(x: 2, u: 1, u_applied: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
               acceleration: 1, s: 1, s_dot: 1, sigma: 1, chi_hat: 1, chi_hat_dot: 1, reference: 4, terminal: 4);
         if chosen.has("saturated") {
             reserve(&mut c.saturated, n, n)?;
@@ -255,6 +259,7 @@ impl Columns {
             self.x.extend([p.x1, p.x2]);
         }
         put!(u, o.u);
+        put!(u_applied, p.applied);
         put!(u_dot, o.u_dot);
         put!(u_dot_equivalent, o.u_dot_equivalent);
         put!(u_dot_reaching, o.u_dot_reaching);
@@ -300,6 +305,7 @@ impl Columns {
             reference: matrix("reference", self.reference, 4)?,
             terminal: matrix("terminal", self.terminal, 4)?,
             u: one("u", self.u),
+            u_applied: one("u_applied", self.u_applied),
             u_dot: one("u_dot", self.u_dot),
             u_dot_equivalent: one("u_dot_equivalent", self.u_dot_equivalent),
             u_dot_reaching: one("u_dot_reaching", self.u_dot_reaching),
@@ -586,13 +592,15 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// k-th sample only (a long run). `windows`: a length L in s; `sim.windows` then holds the
 /// metrics of `metrics` (on the true error x1 - x1d and u, options `after`, `band`, `cutoff_hz`)
 /// of each window (t0 + k L, t0 + (k + 1) L], over every sample, and the largest chi^ in each.
+/// `actuator`: an Actuator between the controller's u and the plant (sampled mode): a delay,
+/// quantization, slew limit, lag and limit, what the plant got recorded as `u_applied`.
 ///
 /// Errors, each leaving every object as it was: DsmcError for invalid settings or a run that
 /// failed (the step and time it stopped at, and a divergence named as such), the exception a
 /// Python plant or reference raised, KeyboardInterrupt on Ctrl-C (checked every 50 ms),
 /// MemoryError when the recording would not fit in memory.
 #[pyfunction]
-#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true))]
+#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true, actuator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
@@ -616,11 +624,12 @@ pub fn simulate(
     band: Option<&Bound<'_, PyAny>>,
     cutoff_hz: Option<&Bound<'_, PyAny>>,
     check_model: bool,
+    actuator: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Simulation> {
     let law = Law::of(controller, "controller")?;
     let x0 = state(x0, "x0")?;
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, t0, noise, estimator, warmup)?;
-    let config = args.config;
+    let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
     let start = Loop::new(law, &args.sensors).map_err(core_error)?;
     let every =
         optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
@@ -724,6 +733,8 @@ pub fn settings<'py>(
     d.set_item("controller", repr(controller))?;
     d.set_item("noise", noise.filter(|n| !n.is_none()).map(repr))?;
     d.set_item("estimator", estimator.filter(|e| !e.is_none()).map(repr))?;
+    let actuator = crate::actuator::PyActuator { inner: config.actuator };
+    d.set_item("actuator", (!config.actuator.is_ideal()).then(|| actuator.describe()))?;
     Ok(d)
 }
 
@@ -745,6 +756,7 @@ crate::pickle::pickle_record!(
         t,
         x,
         u,
+        u_applied,
         u_dot,
         u_dot_equivalent,
         u_dot_reaching,

@@ -184,7 +184,7 @@ enum SweepPlant<'py> {
 /// `seed_offset` is the index of the first plant in the whole sweep, so that a chunk of plants
 /// draws the noise it would have drawn in one local run (plant j from seed + j).
 #[pyfunction]
-#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, seed_offset=0))]
+#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, seed_offset=0, actuator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_local<'py>(
     py: Python<'py>,
@@ -207,6 +207,7 @@ pub fn sweep_local<'py>(
     threads: Option<&Bound<'py, PyAny>>,
     progress: Option<Py<PyAny>>,
     seed_offset: u64,
+    actuator: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let laws = items(controllers, "controllers", |item, name| Law::of(item, &name))?;
     let model = match model.filter(|m| !m.is_none()) {
@@ -235,7 +236,8 @@ pub fn sweep_local<'py>(
     };
     let x0 = state(x0, "x0")?;
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, None, noise, estimator, warmup)?;
-    let (config, sensors) = (args.config, args.sensors);
+    let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
+    let sensors = args.sensors;
     let options = options(after, band, cutoff_hz)?;
     Accumulator::new(options).map_err(core_error)?;
     let threads = count(threads, "threads", 1..=MAX_THREADS)?;

@@ -31,7 +31,7 @@ __all__ = ["NAMES", "available", "check", "load"]
 
 #: The study modules, in the order of the command line's list of commands. A module not written
 #: yet is skipped.
-NAMES = ("paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune")
+NAMES = ("paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "actuators", "sample_time")
 
 #: What a study module must define: name -> what it is.
 REQUIRED = {

@@ -1,0 +1,130 @@
+//! The actuator model of `simulate` and `sweep` (the core's `Actuator`): what happens to the
+//! controller's u on its way to the plant.
+
+use dsmc_core::Actuator;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::convert::{optional_integer, optional_number};
+use crate::errors::{core_error, type_error};
+
+/// An actuator between the controller and the plant of a sampled simulation.
+///
+/// Actuator(*, rate_limit=None, lag=None, delay_samples=0, quantization=None, limit=None,
+/// report_applied=False): once per sample, in this order, the command is delayed by
+/// `delay_samples` samples (at most 16), rounded to a multiple of `quantization` (a PWM's or DAC's
+/// step), slewed by at most `rate_limit` dt from the value held before, passed through a
+/// first-order lag of time constant `lag` s (solved exactly over the sample; the plant gets its
+/// mean over the sample) and clipped to |u| <= `limit`. The result is held over the sample and
+/// recorded as `u_applied`. With `report_applied`, the controller is told that value at its next
+/// step (Controller.step's `applied=`), and continues from it without winding up; without, it is
+/// not told. Needs mode="sampled". Raises DsmcError for a setting outside [1e-9, 1e9] or a delay
+/// past 16 samples.
+#[pyclass(name = "Actuator", module = "dsmc", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyActuator {
+    pub inner: Actuator<f64>,
+}
+
+crate::pickle::pickle_by_keywords!(
+    PyActuator,
+    [rate_limit, lag, delay_samples, quantization, limit, report_applied]
+);
+
+#[pymethods]
+impl PyActuator {
+    #[new]
+    #[pyo3(signature = (*, rate_limit=None, lag=None, delay_samples=None, quantization=None, limit=None, report_applied=false))]
+    fn new(
+        rate_limit: Option<&Bound<'_, PyAny>>,
+        lag: Option<&Bound<'_, PyAny>>,
+        delay_samples: Option<&Bound<'_, PyAny>>,
+        quantization: Option<&Bound<'_, PyAny>>,
+        limit: Option<&Bound<'_, PyAny>>,
+        report_applied: bool,
+    ) -> PyResult<Self> {
+        let delay =
+            optional_integer(delay_samples, "delay_samples", 0..=dsmc_core::sim::MAX_DELAY_SAMPLES as u64)?;
+        let inner = Actuator {
+            delay_samples: delay.unwrap_or(0) as usize,
+            quantization: optional_number(quantization, "quantization")?,
+            rate_limit: optional_number(rate_limit, "rate_limit")?,
+            lag: optional_number(lag, "lag")?,
+            limit: optional_number(limit, "limit")?,
+            reports_applied: report_applied,
+        };
+        inner.validate().map_err(core_error)?;
+        Ok(Self { inner })
+    }
+
+    /// Pickling (and copy.copy, copy.deepcopy): the constructor's keywords.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
+    /// The slew limit r: the held value moves by at most r dt per sample; None for none.
+    #[getter]
+    fn rate_limit(&self) -> Option<f64> {
+        self.inner.rate_limit
+    }
+
+    /// The time constant of the first-order lag, s; None for none.
+    #[getter]
+    fn lag(&self) -> Option<f64> {
+        self.inner.lag
+    }
+
+    /// The transport delay, in samples.
+    #[getter]
+    fn delay_samples(&self) -> usize {
+        self.inner.delay_samples
+    }
+
+    /// The quantization step of the command; None for none.
+    #[getter]
+    fn quantization(&self) -> Option<f64> {
+        self.inner.quantization
+    }
+
+    /// The bound on |u| applied, which the controller is not told of unless report_applied.
+    #[getter]
+    fn limit(&self) -> Option<f64> {
+        self.inner.limit
+    }
+
+    /// Whether the controller is told the applied u at its next step.
+    #[getter]
+    fn report_applied(&self) -> bool {
+        self.inner.reports_applied
+    }
+
+    fn __repr__(&self) -> String {
+        self.describe()
+    }
+}
+
+impl PyActuator {
+    /// Its repr, as the constructor call that makes it.
+    pub fn describe(&self) -> String {
+        let show = |v: Option<f64>| v.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"));
+        format!(
+            "Actuator(rate_limit={}, lag={}, delay_samples={}, quantization={}, limit={}, report_applied={})",
+            show(self.inner.rate_limit),
+            show(self.inner.lag),
+            self.inner.delay_samples,
+            show(self.inner.quantization),
+            show(self.inner.limit),
+            if self.inner.reports_applied { "True" } else { "False" },
+        )
+    }
+}
+
+/// The `actuator=` keyword of `simulate` and `sweep`: None for the ideal one, or an Actuator.
+pub fn actuator_arg(actuator: Option<&Bound<'_, PyAny>>) -> PyResult<Actuator<f64>> {
+    match actuator.filter(|a| !a.is_none()) {
+        Some(a) => {
+            Ok(a.cast::<PyActuator>().map_err(|_| type_error("actuator", "a dsmc.Actuator", a))?.get().inner)
+        }
+        None => Ok(Actuator::ideal()),
+    }
+}

@@ -1,0 +1,183 @@
+"""Actuators as they are (issue 22): the slew limit, the applied u, gain schedules, implicit
+discretization and the actuator model through the Python API, and the two studies' claims read
+from their JSON."""
+
+from __future__ import annotations
+
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import dsmc
+from dsmc import cli
+
+PLANT, REFERENCE, X0 = dsmc.InvertedPendulum.paper(), dsmc.Sine.paper(), [0.5, -1.0]
+
+
+def sampled(controller, **options):
+    return dsmc.simulate(controller, PLANT, REFERENCE, X0, horizon=5.0, dt=1e-3, mode="sampled", **options)
+
+
+def test_rate_limit_bounds_each_step_and_survives_pickle():
+    c = dsmc.Controller(rate_limit=12.0)
+    assert c.rate_limit == 12.0 and c.discretization == "explicit"
+    sim = sampled(c)
+    assert np.max(np.abs(np.diff(sim.u))) <= 12.0 * 1e-3 * (1 + 1e-12)
+    assert sim.saturated.any(), "the limit binds at the start"
+    assert pickle.loads(pickle.dumps(c)) == c
+    c.reconfigure(rate_limit=20.0)
+    assert c.rate_limit == 20.0
+    with pytest.raises(dsmc.DsmcError, match="rate_limit"):
+        dsmc.Controller(rate_limit=0.0)
+    with pytest.raises(dsmc.DsmcError, match="discretization"):
+        dsmc.Controller(discretization="backward")
+
+
+def test_applied_equal_to_its_own_u_is_the_plain_step():
+    told, plain = dsmc.Controller(), dsmc.Controller()
+    x = np.array(X0)
+    for k in range(50):
+        t = k * 1e-3
+        a = told.step(t, x, REFERENCE, PLANT, 1e-3, applied=told.u)
+        b = plain.step(t, x, REFERENCE, PLANT, 1e-3)
+        assert repr(a) == repr(b)  # every field, printed exactly
+        x = PLANT.step(x, b.u, t, 1e-3)
+    assert told == plain
+
+
+def test_applied_short_of_u_continues_from_it_and_holds_int_s():
+    c = dsmc.Controller(adaptation="fixed", chi=1.0)
+    x = np.array(X0)
+    for k in range(200):
+        out = c.step(k * 1e-3, x, REFERENCE, PLANT, 1e-3)
+        x = PLANT.step(x, out.u, k * 1e-3, 1e-3)
+    before = c.integral_s
+    t = 0.2
+    first = c.step(t, x, REFERENCE, PLANT, 1e-3, applied=c.u - np.sign(c.state.u) * 0.5)
+    short = first.u - first.u_dot * 1e-3 - 0.5 * np.sign(first.u_dot)  # applied against the push
+    out = c.step(t, x, REFERENCE, PLANT, 1e-3, applied=short)
+    assert out.saturated and out.u == pytest.approx(short + 1e-3 * out.u_dot, abs=1e-12)
+    assert c.integral_s == pytest.approx(before + 1e-3 * first.s * (not first.saturated), abs=1e-15)
+
+
+def test_applied_conflicts_and_bad_values_change_nothing():
+    c = dsmc.Controller()
+    before = c.copy()
+    with pytest.raises(dsmc.DsmcTypeError, match="not both"):
+        c.step(0.0, X0, REFERENCE, PLANT, 1e-3, applied=1.0, saturated=True)
+    with pytest.raises(dsmc.DsmcError, match="applied"):
+        c.step(0.0, X0, REFERENCE, PLANT, 1e-3, applied=float("nan"))
+    with pytest.raises(dsmc.DsmcTypeError, match="estimator"):
+        c.step(0.0, 0.5, REFERENCE, PLANT, 1e-3, estimator=dsmc.FilteredDifference(50.0, 1e-3), applied=0.0)
+    assert c == before
+
+
+def test_actuator_model_in_simulate_and_sweep():
+    a = dsmc.Actuator(delay_samples=2, limit=3.0)
+    assert pickle.loads(pickle.dumps(a)) == a and "delay_samples=2" in repr(a)
+    sim = sampled(dsmc.Controller(), actuator=a)
+    assert np.array_equal(sim.u_applied[2:], np.clip(sim.u[:-2], -3.0, 3.0))
+    assert sim.settings["actuator"] == repr(a)
+    ideal = sampled(dsmc.Controller())
+    assert np.array_equal(ideal.u_applied, ideal.u)
+    swept = dsmc.sweep([dsmc.Controller()], [PLANT], REFERENCE, X0, horizon=2.0, dt=1e-3, mode="sampled", actuator=a)
+    assert swept.completed.all()
+    with pytest.raises(dsmc.DsmcError, match="sampled mode"):
+        dsmc.simulate(dsmc.Controller(), PLANT, REFERENCE, X0, horizon=1.0, dt=1e-3, actuator=a)
+    with pytest.raises(dsmc.DsmcError, match="lag"):
+        dsmc.Actuator(lag=0.0)
+    with pytest.raises(ValueError, match="delay_samples"):
+        dsmc.Actuator(delay_samples=17)
+    with pytest.raises(dsmc.DsmcError, match="does not support"):
+        sampled(dsmc.Smc(), actuator=dsmc.Actuator(limit=1.0, report_applied=True))
+
+
+def test_implicit_baselines_pickle_and_remove_smc_chattering():
+    smc = dsmc.Smc(discretization="implicit")
+    assert smc.discretization == "implicit" and pickle.loads(pickle.dumps(smc)) == smc
+    st = dsmc.SuperTwisting(discretization="implicit")
+    assert pickle.loads(pickle.dumps(st)).discretization == "implicit"
+    explicit, implicit = sampled(dsmc.Smc()), sampled(smc)
+    assert np.sum(np.abs(np.diff(implicit.u))) < 0.05 * np.sum(np.abs(np.diff(explicit.u)))
+
+
+def test_schedule_interpolates_and_set_gains_keeps_the_fit():
+    heavy = dsmc.Gains(kp=8.0, ki=4.0, kappa=30.0, gamma=6.0)
+    s = dsmc.Schedule([1.0, 2.0], [dsmc.Gains.paper(), heavy])
+    assert s.gains_at(1.5).kappa == pytest.approx(22.5) and s.gains_at(5.0) == heavy
+    assert pickle.loads(pickle.dumps(s)).gains_at(1.25) == s.gains_at(1.25)
+    c = dsmc.Controller()
+    c.step(0.0, X0, REFERENCE, PLANT, 1e-3)
+    elapsed, integral = c.elapsed, c.integral_s
+    c.set_gains(s.gains_at(1.5))
+    assert c.gains == s.gains_at(1.5) and c.elapsed == elapsed and c.integral_s == integral
+    with pytest.raises(dsmc.DsmcError):
+        dsmc.Schedule([2.0, 1.0], [dsmc.Gains.paper(), heavy])
+    with pytest.raises(dsmc.DsmcError):
+        dsmc.Schedule([1.0], [dsmc.Gains.paper(), heavy])
+
+
+@pytest.fixture(scope="module")
+def actuators(tmp_path_factory):
+    out = tmp_path_factory.mktemp("actuators")
+    assert cli.main(["actuators", "--out", str(out)]) == 0
+    return json.loads((out / "actuators.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def sample_time(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sample_time")
+    assert cli.main(["sample-time", "--out", str(out)]) == 0
+    return json.loads((out / "sample_time.json").read_text())
+
+
+def test_actuators_study_rows_and_rate_limit(actuators):
+    rows = actuators["rows"]
+    names = ["ideal", "rate_limited", "lag", "delay", "pwm", "external_limit_naive", "external_limit_applied"]
+    assert list(rows) == names
+    for row in rows.values():
+        assert {"max_abs_error_after_2s", "total_variation_u", "max_abs_u_rate"} <= set(row)
+    limited = rows["rate_limited"]
+    assert rows["ideal"]["max_abs_u_rate"] > limited["rate_limit"], "a slew limit the ideal run exceeds"
+    assert limited["max_abs_u_rate"] <= limited["rate_limit"] * (1 + 1e-9)
+
+
+def test_actuators_study_applied_stops_the_windup(actuators):
+    naive, told = actuators["rows"]["external_limit_naive"], actuators["rows"]["external_limit_applied"]
+    # Told, the controller's u stays within about one step's u' dt of the applied one; not told,
+    # it winds up past it by more than the limit's headroom.
+    assert told["max_abs_windup"] < 0.2 < 5.0 < naive["max_abs_windup"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured: on the inverted pendulum the naive windup restores the "
+                   "missing force at once when the limit lifts; told, u ramps from the limit, and recovers "
+                   "about 1.24x slower (docs/actuators.md)")
+def test_actuators_study_applied_recovers_in_half_the_error(actuators):
+    naive, told = actuators["rows"]["external_limit_naive"], actuators["rows"]["external_limit_applied"]
+    assert told["recovery_error"] <= 0.5 * naive["recovery_error"]
+
+
+def _pair(rows, controller, dt):
+    found = {r["discretization"]: r for r in rows if r["controller"] == controller and r["dt"] == dt}
+    return found["explicit"], found["implicit"]
+
+
+def test_sample_time_study_rows(sample_time):
+    rows = sample_time["rows"]
+    assert len(rows) == 3 * 2 * 5
+    assert {r["dt"] for r in rows} == {1e-4, 1e-3, 5e-3, 1e-2, 2e-2}
+    assert all(r["max_abs_error_after_2s"] is not None for r in rows)
+    explicit, implicit = _pair(rows, "smc", 1e-2)
+    assert implicit["total_variation_u"] <= 0.5 * explicit["total_variation_u"]
+    assert implicit["max_abs_error_after_2s"] <= 1.1 * explicit["max_abs_error_after_2s"]
+
+
+@pytest.mark.parametrize("controller", ["super-twisting", "dsmc-sign"])
+@pytest.mark.xfail(strict=True, reason="measured: these switch u' (v' or the law's u'), not u, so explicitly "
+                   "their u hardly chatters at 10 ms (TV within 5 % of the implicit run's; docs/actuators.md)")
+def test_sample_time_study_implicit_halves_tv_at_10_ms(sample_time, controller):
+    explicit, implicit = _pair(sample_time["rows"], controller, 1e-2)
+    assert implicit["total_variation_u"] <= 0.5 * explicit["total_variation_u"]
+    assert implicit["max_abs_error_after_2s"] <= 1.1 * explicit["max_abs_error_after_2s"]
