@@ -230,7 +230,7 @@ def test_simulation_arrays(paper_sim):
     assert paper_sim.settings == {
         "mode": "continuous", "plant_substeps": None, "dt": 1e-3, "horizon": 10.0, "t0": 0.0, "acceleration": "measured",
         "plant": repr(dsmc.InvertedPendulum()), "reference": repr(dsmc.Sine.paper()),
-        "controller": repr(dsmc.Controller.paper()), "noise": None, "estimator": None,
+        "controller": repr(dsmc.Controller.paper()), "noise": None, "estimator": None, "actuator": None,
     }
     # The controller as the run left it: a new Controller, its time held at T = 1 s once l(t) ended.
     assert isinstance(paper_sim.controller, dsmc.Controller) and paper_sim.controller.elapsed == 1.0

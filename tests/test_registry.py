@@ -16,10 +16,12 @@ WRITTEN = ("paper", "arm", "compare", "robustness")
 
 
 def test_the_registry_lists_the_studies_in_order():
-    assert studies.NAMES == ("paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune")
+    assert studies.NAMES == (
+        "paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "actuators", "sample_time",
+    )
     names = [m.NAME for m in studies.available()]
     assert names[: len(WRITTEN)] == list(WRITTEN)  # the others follow once written
-    assert names == [n for n in studies.NAMES if studies.load(n) is not None]
+    assert names == [n.replace("_", "-") for n in studies.NAMES if studies.load(n) is not None]
 
 
 def test_each_study_module_defines_the_interface():
@@ -28,7 +30,7 @@ def test_each_study_module_defines_the_interface():
         assert isinstance(module.HELP, str) and "\n" not in module.HELP
         assert isinstance(module.DESCRIPTION, str) and len(module.DESCRIPTION) > len(module.HELP)
         assert callable(module.add_arguments) and callable(module.main)
-        assert module.__name__ == f"dsmc.studies.{module.NAME}"
+        assert module.__name__ == f"dsmc.studies.{module.NAME.replace('-', '_')}"
 
 
 def test_a_study_not_written_yet_is_skipped(monkeypatch):

@@ -3,7 +3,7 @@ its figures. ``dsmc.cli`` builds the command line from this registry.
 
 A study module ``dsmc/studies/<name>.py`` defines:
 
-- ``NAME: str``: the subcommand (``python -m dsmc NAME``);
+- ``NAME: str``: the subcommand (``python -m dsmc NAME``), the module's name with ``-`` for ``_``;
 - ``HELP: str``: one line, for the list of commands;
 - ``DESCRIPTION: str``: the text of ``python -m dsmc NAME --help``;
 - ``add_arguments(parser: argparse.ArgumentParser) -> None``: adds the study's own options;

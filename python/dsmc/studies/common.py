@@ -49,6 +49,8 @@ CONTROLLER_KEYWORDS = (
     "u0",
     "output_limit",
     "min_input_gain",
+    "rate_limit",
+    "discretization",
 )
 
 #: The keywords of ``MultiController`` besides ``gains`` and ``channels``, from its signature.
