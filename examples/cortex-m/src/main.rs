@@ -18,8 +18,8 @@ use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use cortex_m_semihosting::hprintln;
 use dsmc_core::sim::rk4;
 use dsmc_core::{
-    AccelerationSource, Config, Controller, Error, InvertedPendulum, Measurement, Mode, Model, Plant,
-    Reference, ReferenceValues, SimConfig, Sine, simulate,
+    AccelerationSource, Actuation, Config, Controller, Error, InvertedPendulum, Measurement, Mode, Model,
+    Plant, Reference, ReferenceValues, SimConfig, Sine, simulate,
 };
 use panic_semihosting as _;
 
@@ -315,6 +315,36 @@ fn steps(w: &Window) -> u32 {
     ticks
 }
 
+/// Ticks of WINDOW consecutive `Controller::step_actuated` calls on the recorded inputs, each told
+/// that the actuator applied the u of the step before (a downstream limit's report).
+fn steps_applied(w: &Window) -> u32 {
+    let mut controller = w.controller;
+    let dt = black_box(DT as f32);
+    let mut failures = 0u32;
+    let mut applied = controller.state().u;
+    let t0 = now();
+    for inputs in w.inputs.iter() {
+        let actuation = Actuation::Applied(black_box(applied));
+        // The whole output through black_box, as `steps` does, so that neither skips its writes.
+        match black_box(controller.step_actuated(
+            black_box(&inputs.m),
+            &inputs.r,
+            &inputs.model,
+            dt,
+            actuation,
+        )) {
+            Ok(out) => applied = out.u,
+            Err(_) => failures += 1,
+        }
+    }
+    let ticks = ticks_since(t0);
+    black_box(&controller);
+    if failures > 0 {
+        fail("a replayed step failed");
+    }
+    ticks
+}
+
 /// Ticks of WINDOW whole samples as firmware computes them: reference, model, step.
 fn samples(w: &Window, lp: &Loop) -> u32 {
     let mut controller = w.controller;
@@ -371,6 +401,18 @@ fn measure(clock: &Clock) {
                 step as u32,
                 sample as u32
             );
+            if label.starts_with("eta = 3/5") {
+                // The same samples with a slew limit of 20 N/s (binding at the start) and the
+                // applied u reported at every step.
+                let c = &w.controller;
+                let config = Config { rate_limit: Some(20.0), ..*c.config() };
+                let Ok(limited) = Controller::from_parts(config, c.state(), c.fit()) else {
+                    fail("rate-limited controller")
+                };
+                let w2 = Window { controller: limited, inputs: w.inputs };
+                let applied = clock.per_call(steps_applied(&w2), base, WINDOW);
+                hprintln!("  {}, {}: step with rate_limit and applied {}", label, when, applied as u32);
+            }
             if label.starts_with("eta = 3/5") && when == "before T" {
                 let per = |ticks| clock.per_call(ticks, base, WINDOW) as u32;
                 // |sigma| stand-ins of the size the law sees: the tracking error scaled.
