@@ -5,7 +5,7 @@ use crate::clock::Clock;
 use crate::control_law::{ControlLaw, Instant, States};
 use crate::error::{Error, positive};
 use crate::estimator::Estimator;
-use crate::law::{Measurement, Output, evaluate, evaluate_sampled, initial_errors};
+use crate::law::{Measurement, Output, evaluate, initial_errors};
 use crate::{Config, Gains, Model, Real, ReferenceValues, TerminalFunction};
 
 /// The controller's integrated states.
@@ -209,7 +209,7 @@ impl<R: Real> Controller<R> {
         // a start or a change fits a new one (committed only if the step succeeds).
         let (fit, state) = self.fitted(start, m, reference, model)?;
         let l = fit.terminal.eval(fit.clock.tau());
-        let mut out = evaluate_sampled(&self.config, l, &state, m, reference, model, Some(dt))?;
+        let mut out = evaluate(&self.config, l, &state, m, reference, model, Some(dt))?;
         let held = match actuation {
             Actuation::Commanded => false,
             Actuation::Applied(_) => (own - state.u) * out.u_dot > R::zero(),
@@ -378,7 +378,7 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         let fit = self.fit.ok_or(Error::NotStarted)?;
         let tau = fit.clock.tau();
         let l = fit.terminal.eval_in(tau + at.elapsed, tau + at.segment_start);
-        let out = evaluate(&self.config, l, &from_array(states), m, r, model)?;
+        let out = evaluate(&self.config, l, &from_array(states), m, r, model, None)?;
         Ok((out, out.state_rates()))
     }
 

@@ -101,26 +101,14 @@ impl<R: Real> Output<R> {
 /// the factor kd and the terms x1d''', l''' as derived (docs/derivation.md), not as printed; f', b' are total
 /// derivatives from the model's partials and the acceleration used.
 ///
-/// This is the continuous-time law (the switching term explicit whatever the configuration's
-/// [`crate::Discretization`]); [`evaluate_sampled`] is the law of one sample of period dt.
+/// `dt` is the sample period of a sampled step, `None` in continuous time: with
+/// [`crate::Discretization::Implicit`] and a `dt` the switching term is the implicit value solved
+/// for the sample (see [`crate::Switching::implicit`]), otherwise the explicit sw(sigma).
 ///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
-/// `powf` (a `sqrt` for eta = 1/2), three divisions (four inside the boundary layer); no allocation.
+/// `powf` (a `sqrt` for eta = 1/2), three divisions (four inside the boundary layer or implicit);
+/// no allocation.
 pub fn evaluate<R: Real>(
-    config: &Config<R>,
-    l: TerminalValues<R>,
-    state: &State<R>,
-    m: &Measurement<R>,
-    reference: &ReferenceValues<R>,
-    model: &Model<R>,
-) -> Result<Output<R>, Error> {
-    evaluate_sampled(config, l, state, m, reference, model, None)
-}
-
-/// [`evaluate`] for a sample of period `dt` (`None`: continuous time): with
-/// [`crate::Discretization::Implicit`] the switching term is the implicit value solved for the
-/// sample (see [`crate::Switching::implicit`]). Cost: as [`evaluate`].
-pub fn evaluate_sampled<R: Real>(
     config: &Config<R>,
     l: TerminalValues<R>,
     state: &State<R>,

@@ -55,7 +55,7 @@ fn scalar_law_gives_the_reaching_law_from_sigma_far_from_zero() {
         let model = common::synthetic(t, z[0], z[1]);
         let m = Measurement { x1: z[0], x2: z[1], acceleration: Some(model.f + model.b * z[2]) };
         let state = State { u: z[2], integral_s: z[3], chi_hat: 0.5 };
-        evaluate(&config, terminal.eval(t), &state, &m, &reference.at(t), &model).unwrap()
+        evaluate(&config, terminal.eval(t), &state, &m, &reference.at(t), &model, None).unwrap()
     };
     let h = 1e-4;
     let (mut z, mut sigma) = ([0.1, 0.2, 0.3, 0.2], Vec::new());
@@ -93,7 +93,8 @@ fn coupled_law_gives_the_reaching_law_on_each_joint_of_the_arm() {
         let m = MultiMeasurement { x1: q, x2: qd, acceleration: Some(arm.acceleration(t, &q, &qd, &u)) };
         let states = [0, 1].map(|i| State { u: z[(i, 2)], integral_s: z[(i, 3)], chi_hat: 0.5 });
         let r = [reference[0].at(t), reference[1].at(t)];
-        dsmc_core::multi::evaluate(&config, &terminal.map(|l| l.eval(t)), &states, &m, &r, &model).unwrap()
+        dsmc_core::multi::evaluate(&config, &terminal.map(|l| l.eval(t)), &states, &m, &r, &model, None)
+            .unwrap()
     };
     let h = 1e-4;
     let mut z = SMatrix::<f64, 2, 4>::from_columns(&[

@@ -164,7 +164,8 @@ fn one_channel_law_equals_the_scalar_law_with_every_partial_acting() {
         let state = State { u, integral_s: 0.2, chi_hat: 0.5 };
         let m = Measurement { x1, x2, acceleration: a };
         let scalar =
-            dsmc_core::law::evaluate(&config, terminal.eval(t), &state, &m, &reference.at(t), &md).unwrap();
+            dsmc_core::law::evaluate(&config, terminal.eval(t), &state, &m, &reference.at(t), &md, None)
+                .unwrap();
         let one = |v: f64| SMatrix::<f64, 1, 1>::new(v);
         let model = MultiModel {
             f: SVector::from([md.f]),
@@ -188,6 +189,7 @@ fn one_channel_law_equals_the_scalar_law_with_every_partial_acting() {
             &m,
             &[reference.at(t)],
             &model,
+            None,
         )
         .unwrap();
         assert_eq!(scalar, multi[0]);

@@ -160,6 +160,11 @@ fn discretization_arg(value: Option<&Bound<'_, PyAny>>) -> PyResult<Discretizati
     }
 }
 
+/// Implicit or explicit, from the pickled flag.
+fn discretization_of(implicit: bool) -> Discretization {
+    if implicit { Discretization::Implicit } else { Discretization::Explicit }
+}
+
 /// "explicit" or "implicit".
 fn discretization_name(d: Discretization) -> &'static str {
     match d {
@@ -212,11 +217,7 @@ impl Baseline for PySmc {
     }
 
     fn discretized(law: Smc<f64>, implicit: bool) -> PyResult<Smc<f64>> {
-        Ok(law.with_discretization(if implicit {
-            Discretization::Implicit
-        } else {
-            Discretization::Explicit
-        }))
+        Ok(law.with_discretization(discretization_of(implicit)))
     }
 }
 
@@ -348,11 +349,7 @@ impl Baseline for PySuperTwisting {
     }
 
     fn discretized(law: SuperTwisting<f64>, implicit: bool) -> PyResult<SuperTwisting<f64>> {
-        Ok(law.with_discretization(if implicit {
-            Discretization::Implicit
-        } else {
-            Discretization::Explicit
-        }))
+        Ok(law.with_discretization(discretization_of(implicit)))
     }
 }
 

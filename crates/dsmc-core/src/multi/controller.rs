@@ -1,6 +1,6 @@
 //! The N-channel controller a firmware loop calls once per sample.
 
-use super::law::{MultiMeasurement, check_inputs, evaluate_sampled};
+use super::law::{MultiMeasurement, check_inputs, evaluate};
 use crate::clock::Clock;
 use crate::error::{Error, positive};
 use crate::plant::MultiModel;
@@ -156,7 +156,7 @@ impl<R: Real, const N: usize> MultiController<R, N> {
         positive(dt, "dt")?;
         let (fit, states) = self.fitted(m, reference, model)?;
         let l = fit.values(R::zero(), R::zero());
-        let mut outputs = evaluate_sampled(&self.config, &l, &states, m, reference, model, Some(dt))?;
+        let mut outputs = evaluate(&self.config, &l, &states, m, reference, model, Some(dt))?;
         let mut next = states;
         for i in 0..N {
             next[i] = self.config.channels[i].advance(&states[i], &outputs[i], dt)?;

@@ -59,20 +59,9 @@ pub(super) fn check_inputs<R: Real, const N: usize>(
 /// channels is [`Error::SingularInputGain`], a pivot ratio below sqrt(eps) is
 /// [`Error::IllConditionedInputGain`]. Cost: N scalar channel evaluations, one N x N LU and three
 /// triangular solves (for the equivalent, reaching and switching parts), O(N^3) flops; no allocation.
+/// `dt`: the sample period of a sampled step, `None` in continuous time; each channel's switching
+/// term is then discretized as its configuration says (see [`crate::law::evaluate`]).
 pub fn evaluate<R: Real, const N: usize>(
-    config: &MultiConfig<R, N>,
-    l: &[TerminalValues<R>; N],
-    states: &[State<R>; N],
-    m: &MultiMeasurement<R, N>,
-    reference: &[ReferenceValues<R>; N],
-    model: &MultiModel<R, N>,
-) -> Result<[Output<R>; N], Error> {
-    evaluate_sampled(config, l, states, m, reference, model, None)
-}
-
-/// [`evaluate`] for a sample of period `dt` (`None`: continuous time), each channel's switching term
-/// discretized as its configuration says (see [`crate::law::evaluate_sampled`]). Cost: as [`evaluate`].
-pub fn evaluate_sampled<R: Real, const N: usize>(
     config: &MultiConfig<R, N>,
     l: &[TerminalValues<R>; N],
     states: &[State<R>; N],

@@ -167,7 +167,7 @@ fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: us
         let r = reference.at(t);
         let (m, model, true_acceleration) = observe(plant, source, t, &x, &controls(ctrl.config(), &states));
         let l = fit.values(at.elapsed, at.segment_start);
-        let outputs = evaluate(ctrl.config(), &l, &states, &m, &r, &model)?;
+        let outputs = evaluate(ctrl.config(), &l, &states, &m, &r, &model, None)?;
         let rate = |j: usize| SVector::<R, N>::from_fn(|i, _| outputs[i].state_rates()[j]);
         let d = Joint::<R, N>::from_columns(&[m.x2, true_acceleration, rate(0), rate(1), rate(2)]);
         Ok((d, outputs, r))
