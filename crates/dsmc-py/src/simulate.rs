@@ -505,7 +505,7 @@ impl Windows {
         let empty = self.empty;
         let (_, acc, chi) = self.current.get_or_insert((index, empty, f64::NEG_INFINITY));
         *chi = chi.max(p.output.chi_hat);
-        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
+        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.applied)
             && self.error.is_none()
         {
             self.error = Some(e);
@@ -590,7 +590,7 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// recorded `x` is the true state; `e` and `e_dot` are the errors the controller used. `record`:
 /// "all" (default) or the names of the signals to keep (t always); `record_every`: keep every
 /// k-th sample only (a long run). `windows`: a length L in s; `sim.windows` then holds the
-/// metrics of `metrics` (on the true error x1 - x1d and u, options `after`, `band`, `cutoff_hz`)
+/// metrics of `metrics` (on the true error x1 - x1d and the u the plant got, options `after`, `band`, `cutoff_hz`)
 /// of each window (t0 + k L, t0 + (k + 1) L], over every sample, and the largest chi^ in each.
 /// `actuator`: an Actuator between the controller's u and the plant (sampled mode): a delay,
 /// quantization, slew limit, lag and limit, what the plant got recorded as `u_applied`.

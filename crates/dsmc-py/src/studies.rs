@@ -112,7 +112,7 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
     let result = controller.simulate_while(plant, reference, x0, config, |p| {
         final_chi_hat = p.output.chi_hat;
         if metric_error.is_none()
-            && let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
+            && let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.applied)
         {
             metric_error = Some(e);
         }
