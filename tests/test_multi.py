@@ -248,7 +248,7 @@ def test_simulate_multi_leaves_the_controller_and_returns_the_run_s():
     assert sim.settings == {
         "mode": "continuous", "plant_substeps": None, "dt": 1e-3, "horizon": 0.5, "t0": 0.0, "acceleration": "measured",
         "plant": repr(arm), "reference": repr(reference), "controller": repr(controller), "noise": None,
-        "estimator": None,
+        "estimator": None, "actuator": None,
     }
 
 

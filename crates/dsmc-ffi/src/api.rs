@@ -14,10 +14,7 @@ use dsmc_core::Config;
 use crate::handle::{dsmc_controller_f32, dsmc_controller_f64, dsmc_estimator_f32, dsmc_estimator_f64};
 use crate::ops::{self, Kind};
 use crate::status::{self, dsmc_status, status};
-use crate::types::{
-    DSMC_ACTUATION_COMMANDED, dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference,
-    dsmc_state,
-};
+use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
 
 /// The name of a status code as a static NUL-terminated string, e.g. "DSMC_STATUS_NON_FINITE" for
 /// `DSMC_STATUS_NON_FINITE`, or "DSMC_STATUS_UNKNOWN" for a value that is no code. Never NULL.
@@ -132,7 +129,7 @@ pub unsafe extern "C" fn dsmc_step_f32(
     out: *mut dsmc_output<f32>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, (DSMC_ACTUATION_COMMANDED, 0.0), out) })
+    status(unsafe { ops::step(c, m, r, model, dt, None, out) })
 }
 
 /// `dsmc_step_f32` told what the actuator did with the u of the previous step: `kind`
@@ -161,7 +158,7 @@ pub unsafe extern "C" fn dsmc_step_actuated_f32(
     out: *mut dsmc_output<f32>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, (kind, applied), out) })
+    status(unsafe { ops::step(c, m, r, model, dt, Some((kind, applied)), out) })
 }
 
 /// Computes the step `dsmc_step_f32` would take with these arguments on a copy of `*c` (which
@@ -475,7 +472,7 @@ pub unsafe extern "C" fn dsmc_step_f64(
     out: *mut dsmc_output<f64>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, (DSMC_ACTUATION_COMMANDED, 0.0), out) })
+    status(unsafe { ops::step(c, m, r, model, dt, None, out) })
 }
 
 /// As `dsmc_step_actuated_f32`, in double precision.
@@ -494,7 +491,7 @@ pub unsafe extern "C" fn dsmc_step_actuated_f64(
     out: *mut dsmc_output<f64>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, (kind, applied), out) })
+    status(unsafe { ops::step(c, m, r, model, dt, Some((kind, applied)), out) })
 }
 
 /// As `dsmc_explain_step_f32`, in double precision.

@@ -61,7 +61,8 @@ pub(crate) unsafe fn init_controller<R: Float>(
     Ok(())
 }
 
-/// `dsmc_step_*` and `dsmc_step_actuated_*` (`kind` a `DSMC_ACTUATION_*`, `applied` read for
+/// `dsmc_step_*` (`actuation` None: the core's plain step, the path firmware runs most) and
+/// `dsmc_step_actuated_*` (`Some((kind, applied))`, `kind` a `DSMC_ACTUATION_*`, `applied` read for
 /// `DSMC_ACTUATION_APPLIED` only).
 ///
 /// # Safety
@@ -74,10 +75,10 @@ pub(crate) unsafe fn step<R: Float>(
     r: *const dsmc_reference<R>,
     model: *const dsmc_model<R>,
     dt: R,
-    (kind, applied): (u32, R),
+    actuation: Option<(u32, R)>,
     out: *mut dsmc_output<R>,
 ) -> Result<(), Fault> {
-    let actuation = actuation(kind, applied)?;
+    let actuation = actuation.map(|(kind, applied)| self::actuation(kind, applied)).transpose()?;
     // SAFETY: forwarded, for each pointer.
     let (m, r, model) =
         unsafe { (input(m, "measurement")?, borrowed(r, "reference")?, borrowed(model, "model")?) };
@@ -85,7 +86,11 @@ pub(crate) unsafe fn step<R: Float>(
     let out = unsafe { output(out, "out") }?;
     // SAFETY: forwarded.
     let controller = unsafe { value_mut::<Ctl<R>>(c, "controller") }?;
-    let o = controller.step_actuated(&m.to_core(), r.as_core(), model.as_core(), dt, actuation)?;
+    let (m, r, model) = (&m.to_core(), r.as_core(), model.as_core());
+    let o = match actuation {
+        None => controller.step(m, r, model, dt)?,
+        Some(actuation) => controller.step_actuated(m, r, model, dt, actuation)?,
+    };
     out.write(dsmc_output::from_core(&o));
     Ok(())
 }
