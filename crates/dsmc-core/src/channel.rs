@@ -64,9 +64,7 @@ pub(crate) fn channel_terms<R: Real>(
     let scale = R::one() / (g.kd * g.g2);
     let reaching = g.kappa * signed_power(sigma, g.eta) + g.gamma * sigma;
     let switched = match (config.discretization, dt) {
-        (Discretization::Implicit, Some(dt)) => {
-            config.switching.implicit(sigma - dt * reaching, dt * c.chi_hat)
-        }
+        (Discretization::Implicit, Some(dt)) => implicit_switching(config, sigma, reaching, c.chi_hat, dt),
         _ => config.switching.apply(sigma),
     };
     ChannelTerms {
@@ -78,6 +76,14 @@ pub(crate) fn channel_terms<R: Real>(
         reaching: reaching * scale,
         switching: c.chi_hat * switched * scale,
     }
+}
+
+/// The implicit switching value of one sample (see [`crate::Switching::implicit`]), out of line:
+/// inlined, it lengthens the explicit step, the paper's and the default, on a Cortex-M4F.
+#[cold]
+#[inline(never)]
+fn implicit_switching<R: Real>(config: &Config<R>, sigma: R, reaching: R, chi: R, dt: R) -> R {
+    config.switching.implicit(sigma - dt * reaching, dt * chi)
 }
 
 /// The channel's [`Output`] from its terms and its part of u' = -B^-1 (...): applies the output
