@@ -55,7 +55,7 @@ def test_the_controller_sees_noise_of_the_given_standard_deviation():
 def test_noise_needs_sampled_mode_and_leaves_the_controller_unchanged():
     c = run(dsmc.Controller.paper(), horizon=0.1).controller
     before = c.copy()
-    with pytest.raises(dsmc.DsmcError, match="measurement noise needs the sampled mode"):
+    with pytest.raises(dsmc.DsmcError, match="measurement noise or an actuator model needs the sampled mode"):
         dsmc.simulate(c, PENDULUM, SINE, X0, horizon=1.0, dt=1e-3, noise=NOISE)
     assert c == before and c.elapsed == before.elapsed
 

@@ -65,7 +65,7 @@ impl fmt::Display for Error {
                 "input matrix B(x, t) is ill-conditioned: its LU pivots differ by more than 1 / sqrt(eps)"
             ),
             Error::NeedsSampledMode => {
-                write!(f, "measurement noise and actuator models need the sampled mode")
+                write!(f, "measurement noise or an actuator model needs the sampled mode")
             }
             Error::Unsupported(what) => write!(f, "this controller does not support {what}"),
             Error::LengthMismatch => write!(f, "t, e and u must have the same length"),
