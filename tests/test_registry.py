@@ -17,11 +17,12 @@ WRITTEN = ("paper", "arm", "compare", "robustness")
 
 def test_the_registry_lists_the_studies_in_order():
     assert studies.NAMES == (
-        "paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "mujoco", "design_study"
+        "paper", "arm", "compare", "robustness", "soak", "setpoint", "sensors", "tune", "mujoco", "design_study",
+        "actuators", "sample_time",
     )
-    names = [m.NAME.replace("-", "_") for m in studies.available()]
+    names = [m.NAME for m in studies.available()]
     assert names[: len(WRITTEN)] == list(WRITTEN)  # the others follow once written
-    assert names == [n for n in studies.NAMES if studies.load(n) is not None]
+    assert names == [n.replace("_", "-") for n in studies.NAMES if studies.load(n) is not None]
 
 
 def test_each_study_module_defines_the_interface():

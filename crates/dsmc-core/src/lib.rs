@@ -30,6 +30,7 @@ with_math_backend! {
     pub mod plant;
     pub mod real;
     pub mod reference;
+    pub mod schedule;
     pub mod sim;
     pub mod switching;
     pub mod terminal;
@@ -43,7 +44,7 @@ with_math_backend! {
     pub use config::{Config, Gains, Poles, Scales, SigmaPoles};
     pub use config::{Design, DesignError, DesignPoint, ObserverDesign, Sensors, Task};
     pub use control_law::{ControlLaw, Instant};
-    pub use controller::{Controller, Fit, State};
+    pub use controller::{Actuation, Controller, Fit, State};
     pub use error::Error;
     pub use estimator::{Differentiator, Estimator, FilteredDifference, Observer};
     pub use law::{Measurement, Output};
@@ -53,7 +54,8 @@ with_math_backend! {
     pub use plant::{AutoModel, Dual, NominalDynamics, Scalar};
     pub use real::Real;
     pub use reference::{Reference, ReferenceValues, Sine, SineOscillator};
-    pub use sim::{AccelerationSource, Mode, Sample, SimConfig, SimError, simulate, simulate_while};
-    pub use switching::Switching;
+    pub use schedule::Schedule;
+    pub use sim::{AccelerationSource, Actuator, Mode, Sample, SimConfig, SimError, simulate, simulate_while};
+    pub use switching::{Discretization, Switching};
     pub use terminal::{TerminalFunction, TerminalValues};
 }

@@ -11,8 +11,8 @@ use crate::Float;
 use crate::handle::{borrowed, design_points, init, input, output, text, value, value_mut};
 use crate::status::{CBuffer, Fault};
 use crate::types::{
-    dsmc_config, dsmc_design_point, dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model,
-    dsmc_output, dsmc_reference, dsmc_state,
+    actuation, dsmc_config, dsmc_design_point, dsmc_design_report, dsmc_design_task, dsmc_measurement,
+    dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
 };
 
 type Ctl<R> = <R as Float>::Controller;
@@ -101,7 +101,9 @@ pub(crate) unsafe fn init_controller<R: Float>(
     Ok(())
 }
 
-/// `dsmc_step_*`.
+/// `dsmc_step_*` (`actuation` None: the core's plain step, the path firmware runs most) and
+/// `dsmc_step_actuated_*` (`Some((kind, applied))`, `kind` a `DSMC_ACTUATION_*`, `applied` read for
+/// `DSMC_ACTUATION_APPLIED` only).
 ///
 /// # Safety
 /// Each pointer NULL or valid for its type (the controller initialised, or refused by its tag), and
@@ -113,8 +115,10 @@ pub(crate) unsafe fn step<R: Float>(
     r: *const dsmc_reference<R>,
     model: *const dsmc_model<R>,
     dt: R,
+    actuation: Option<(u32, R)>,
     out: *mut dsmc_output<R>,
 ) -> Result<(), Fault> {
+    let actuation = actuation.map(|(kind, applied)| self::actuation(kind, applied)).transpose()?;
     // SAFETY: forwarded, for each pointer.
     let (m, r, model) =
         unsafe { (input(m, "measurement")?, borrowed(r, "reference")?, borrowed(model, "model")?) };
@@ -122,7 +126,11 @@ pub(crate) unsafe fn step<R: Float>(
     let out = unsafe { output(out, "out") }?;
     // SAFETY: forwarded.
     let controller = unsafe { value_mut::<Ctl<R>>(c, "controller") }?;
-    let o = controller.step(&m.to_core(), r.as_core(), model.as_core(), dt)?;
+    let (m, r, model) = (&m.to_core(), r.as_core(), model.as_core());
+    let o = match actuation {
+        None => controller.step(m, r, model, dt)?,
+        Some(actuation) => controller.step_actuated(m, r, model, dt, actuation)?,
+    };
     out.write(dsmc_output::from_core(&o));
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
+mod actuator;
 mod baselines;
 mod bench;
 mod config_args;
@@ -19,6 +20,7 @@ mod pickle;
 mod plant;
 mod reference;
 mod saturation;
+mod schedule;
 mod simulate;
 mod studies;
 
@@ -27,6 +29,8 @@ mod studies;
 mod _dsmc {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::actuator::PyActuator;
     #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
@@ -59,6 +63,8 @@ mod _dsmc {
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]
     use crate::reference::PySine;
+    #[pymodule_export]
+    use crate::schedule::PySchedule;
     #[pymodule_export]
     use crate::simulate::{Simulation, simulate};
     #[pymodule_export]
