@@ -42,7 +42,8 @@ pub use types::{
     DSMC_ACTUATION_APPLIED, DSMC_ACTUATION_COMMANDED, DSMC_ACTUATION_SATURATED, DSMC_ADAPTATION_ADAPTIVE,
     DSMC_ADAPTATION_FIXED, DSMC_DISCRETIZATION_EXPLICIT, DSMC_DISCRETIZATION_IMPLICIT, DSMC_SENSORS_POSITION,
     DSMC_SENSORS_STATE, DSMC_SWITCHING_SATURATION, DSMC_SWITCHING_SIGN, dsmc_config, dsmc_design_point,
-    dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state,
+    dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference,
+    dsmc_state,
 };
 pub use version::{DSMC_VERSION_MAJOR, DSMC_VERSION_MINOR, DSMC_VERSION_PATCH};
 

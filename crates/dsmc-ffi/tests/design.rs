@@ -251,6 +251,8 @@ fn sentinel_config() -> dsmc_config<f64> {
         terminal_time: 1.0,
         u0: 0.0,
         output_limit: f64::INFINITY,
+        rate_limit: f64::INFINITY,
+        discretization: 2,
         min_input_gain: 1e-8,
     }
 }

@@ -174,7 +174,8 @@ impl PyController {
                 let [x1, x2] = state(x, "x")?;
                 let model = model_of(plant, t, [x1, x2], check_model)?;
                 let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
-                let out = self.inner.step_actuated(&m, &reference, &model, dt, actuation).map_err(core_error)?;
+                let out =
+                    self.inner.step_actuated(&m, &reference, &model, dt, actuation).map_err(core_error)?;
                 self.counted(py, t, out)
             }
         }

@@ -102,8 +102,10 @@ def _rust(study: Study, spec: Run) -> str:
     else:
         adaptation = f"Adaptation::Fixed {{ chi: {c.chi!r} }}"
     limit = "None" if c.output_limit is None else f"Some({c.output_limit!r})"
+    rate_limit = "None" if c.rate_limit is None else f"Some({c.rate_limit!r})"
+    discretization = "Discretization::Implicit" if c.discretization == "implicit" else "Discretization::Explicit"
     return f"""// The controller dsmc's tuner plotted ({_run_comment(study, spec)}).
-use dsmc_core::{{Adaptation, Config, DriftGuard, Gains, Switching}};
+use dsmc_core::{{Adaptation, Config, Discretization, DriftGuard, Gains, Switching}};
 
 /// The tuned configuration: `dsmc_core::Controller::new(tuned_config())` validates it.
 pub fn tuned_config() -> Config<f64> {{
@@ -114,6 +116,8 @@ pub fn tuned_config() -> Config<f64> {{
         terminal_time: {c.terminal_time!r},
         u0: {c.u0!r},
         output_limit: {limit},
+        rate_limit: {rate_limit},
+        discretization: {discretization},
         min_input_gain: {c.min_input_gain!r},
     }}
 }}
@@ -143,6 +147,9 @@ def _c(study: Study, spec: Run) -> str:
     fields += [
         f"  config->terminal_time = {c.terminal_time!r};", f"  config->u0 = {c.u0!r};",
         f"  config->output_limit = {_optional(c.output_limit, 'INFINITY')};",
+        f"  config->rate_limit = {_optional(c.rate_limit, 'INFINITY')};",
+        "  config->discretization = DSMC_DISCRETIZATION_"
+        + ("IMPLICIT;" if c.discretization == "implicit" else "EXPLICIT;"),
         f"  config->min_input_gain = {c.min_input_gain!r};",
     ]
     body = "\n".join(fields)

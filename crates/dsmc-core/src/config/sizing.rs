@@ -39,7 +39,7 @@ use crate::adaptation::DriftGuard;
 use crate::error::{Error, finite, non_negative, positive};
 use crate::real::lit;
 use crate::terminal::TerminalFunction;
-use crate::{Adaptation, Config, Gains, Model, Poles, Real, ReferenceValues, Scales, SigmaPoles, Switching};
+use crate::{Adaptation, Config, Discretization, Gains, Model, Poles, Real, ReferenceValues, Scales, SigmaPoles, Switching};
 
 /// The share of the output limit the design lets the feedforward, the disturbance and the
 /// transient use: the rest is the loop's margin.
@@ -315,6 +315,8 @@ impl<R: Real> Config<R> {
             terminal_time,
             u0,
             output_limit: Some(limit),
+            rate_limit: None,
+            discretization: Discretization::Explicit,
             min_input_gain: Config::<R>::default_min_input_gain(),
         };
         config.validate()?;

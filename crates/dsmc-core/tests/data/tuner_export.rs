@@ -1,5 +1,5 @@
 // The controller dsmc's tuner plotted (plant paper, sampled every 0.001 s for 10.0 s, the state x1, x2, acceleration measured).
-use dsmc_core::{Adaptation, Config, DriftGuard, Gains, Switching};
+use dsmc_core::{Adaptation, Config, Discretization, DriftGuard, Gains, Switching};
 
 /// The tuned configuration: `dsmc_core::Controller::new(tuned_config())` validates it.
 pub fn tuned_config() -> Config<f64> {
@@ -14,6 +14,8 @@ pub fn tuned_config() -> Config<f64> {
         terminal_time: 1.0,
         u0: 0.0,
         output_limit: Some(5.0),
+        rate_limit: None,
+        discretization: Discretization::Explicit,
         min_input_gain: 1.4901161193847656e-08,
     }
 }
