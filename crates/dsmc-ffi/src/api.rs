@@ -14,7 +14,10 @@ use dsmc_core::Config;
 use crate::handle::{dsmc_controller_f32, dsmc_controller_f64, dsmc_estimator_f32, dsmc_estimator_f64};
 use crate::ops::{self, Kind};
 use crate::status::{self, dsmc_status, status};
-use crate::types::{dsmc_config, dsmc_measurement, dsmc_model, dsmc_output, dsmc_reference, dsmc_state};
+use crate::types::{
+    dsmc_config, dsmc_design_point, dsmc_design_report, dsmc_design_task, dsmc_measurement, dsmc_model,
+    dsmc_output, dsmc_reference, dsmc_state,
+};
 
 /// The name of a status code as a static NUL-terminated string, e.g. "DSMC_STATUS_NON_FINITE" for
 /// `DSMC_STATUS_NON_FINITE`, or "DSMC_STATUS_UNKNOWN" for a value that is no code. Never NULL.
@@ -129,7 +132,36 @@ pub unsafe extern "C" fn dsmc_step_f32(
     out: *mut dsmc_output<f32>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, out) })
+    status(unsafe { ops::step(c, m, r, model, dt, None, out) })
+}
+
+/// `dsmc_step_f32` told what the actuator did with the u of the previous step: `kind`
+/// `DSMC_ACTUATION_COMMANDED` is `dsmc_step_f32`; `DSMC_ACTUATION_APPLIED`, the actuator applied
+/// `applied` over the interval that just ended (a downstream limiter, an override, a current
+/// limit): the controller continues from it (clamped to its output limit) and holds int(s) and
+/// chi^ while it falls short of the controller's u in the direction the law pushes (conditional
+/// integration); `DSMC_ACTUATION_SATURATED`, the actuator held u at a limit the controller is not
+/// told of: u', int(s) and chi^ held while the law pushes |u| further. `applied` is read only for
+/// `DSMC_ACTUATION_APPLIED`.
+///
+/// Errors, with nothing written: as `dsmc_step_f32`, an unknown `kind` (INVALID_KIND), or a
+/// non-finite `applied` (NON_FINITE).
+///
+/// # Safety
+/// As `dsmc_step_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_step_actuated_f32(
+    c: *mut dsmc_controller_f32,
+    m: *const dsmc_measurement<f32>,
+    r: *const dsmc_reference<f32>,
+    model: *const dsmc_model<f32>,
+    dt: f32,
+    kind: u32,
+    applied: f32,
+    out: *mut dsmc_output<f32>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `step`'s.
+    status(unsafe { ops::step(c, m, r, model, dt, Some((kind, applied)), out) })
 }
 
 /// Computes the step `dsmc_step_f32` would take with these arguments on a copy of `*c` (which
@@ -443,7 +475,26 @@ pub unsafe extern "C" fn dsmc_step_f64(
     out: *mut dsmc_output<f64>,
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step`'s.
-    status(unsafe { ops::step(c, m, r, model, dt, out) })
+    status(unsafe { ops::step(c, m, r, model, dt, None, out) })
+}
+
+/// As `dsmc_step_actuated_f32`, in double precision.
+///
+/// # Safety
+/// As `dsmc_step_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_step_actuated_f64(
+    c: *mut dsmc_controller_f64,
+    m: *const dsmc_measurement<f64>,
+    r: *const dsmc_reference<f64>,
+    model: *const dsmc_model<f64>,
+    dt: f64,
+    kind: u32,
+    applied: f64,
+    out: *mut dsmc_output<f64>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `step`'s.
+    status(unsafe { ops::step(c, m, r, model, dt, Some((kind, applied)), out) })
 }
 
 /// As `dsmc_explain_step_f32`, in double precision.
@@ -647,4 +698,52 @@ pub unsafe extern "C" fn dsmc_step_estimated_f64(
 ) -> dsmc_status {
     // SAFETY: this function's contract is `step_estimated`'s.
     status(unsafe { ops::step_estimated(c, e, x1, r, model, dt, out) })
+}
+
+/// Sizes the whole controller for a plant (dsmc-core's `Config::design`, the rules of
+/// docs/tuning.md): poles and reaching rate from `task->dt` (and the observer's bandwidth with
+/// `DSMC_SENSORS_POSITION`), u0 from the model's feedforward at the start, the shortest terminal
+/// time whose transient fits the actuator, and the switching gain, boundary layer and bounded
+/// adaptation from `d_max`, `d_rate_max` and `period`. `points[0 .. count]` is the model on the
+/// reference at instants that cover it (`points[0]` at the start): evaluate your model at
+/// (x1d(t), x1d'(t), t). Writes the configuration into `*config` (ready for `dsmc_init_f32`) and
+/// the choices into `*report` (the observer for `dsmc_observer_init_f32` with position sensors).
+///
+/// Errors, with nothing written: OUT_OF_RANGE when the reference needs more input than 90 % of
+/// the output limit at some point ((|x1d'' - f| + d_max) / |b|: the largest over your points says
+/// where) or the start a transient no T fits; LENGTH_MISMATCH for `count` = 0;
+/// NON_FINITE, NOT_POSITIVE, NEGATIVE for an input (dt, output_limit, d_max, ...); INVALID_KIND for
+/// an unknown `sensors`; NULL or misaligned pointers. Cost: O(count) plus about 2,500 evaluations of
+/// the terminal function; no allocation.
+///
+/// # Safety
+/// `task` is NULL or points to a readable `dsmc_design_task_f32`; `points` is NULL or points to
+/// `count` readable `dsmc_design_point_f32`; `config` and `report` are NULL or point to writable
+/// structs of their types that overlap no other argument.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_design_f32(
+    task: *const dsmc_design_task<f32>,
+    points: *const dsmc_design_point<f32>,
+    count: usize,
+    config: *mut dsmc_config<f32>,
+    report: *mut dsmc_design_report<f32>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `ops::design`'s.
+    status(unsafe { ops::design(task, points, count, config, report) })
+}
+
+/// As `dsmc_design_f32`, in double precision.
+///
+/// # Safety
+/// As `dsmc_design_f32`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dsmc_design_f64(
+    task: *const dsmc_design_task<f64>,
+    points: *const dsmc_design_point<f64>,
+    count: usize,
+    config: *mut dsmc_config<f64>,
+    report: *mut dsmc_design_report<f64>,
+) -> dsmc_status {
+    // SAFETY: this function's contract is `ops::design`'s.
+    status(unsafe { ops::design(task, points, count, config, report) })
 }

@@ -5,7 +5,8 @@
 //! conversion, never Rust enums or `bool`s.
 
 use dsmc_core::{
-    Adaptation, Config, DriftGuard, Gains, Measurement, Model, Output, ReferenceValues, State, Switching,
+    Actuation, Adaptation, Config, Discretization, DriftGuard, Gains, Measurement, Model, Output,
+    ReferenceValues, State, Switching,
 };
 
 use crate::Float;
@@ -15,6 +16,17 @@ use crate::status::Fault;
 pub const DSMC_SWITCHING_SIGN: u32 = 1;
 /// `dsmc_config_*.switching`: the boundary layer sat(sigma / phi), eq. (28).
 pub const DSMC_SWITCHING_SATURATION: u32 = 2;
+/// `dsmc_config_*.discretization`: the switching term at the sample's sigma (the paper's).
+pub const DSMC_DISCRETIZATION_EXPLICIT: u32 = 1;
+/// `dsmc_config_*.discretization`: the switching term solved implicitly per sample on the model
+/// (Acary and Brogliato 2010): on the sliding set it takes the value in [-chi, chi] that lands on 0.
+pub const DSMC_DISCRETIZATION_IMPLICIT: u32 = 2;
+/// `dsmc_step_actuated_*`: the actuator applied the controller's own u (as `dsmc_step_*`).
+pub const DSMC_ACTUATION_COMMANDED: u32 = 1;
+/// `dsmc_step_actuated_*`: the actuator applied `applied` over the interval that just ended.
+pub const DSMC_ACTUATION_APPLIED: u32 = 2;
+/// `dsmc_step_actuated_*`: the actuator held u at a limit the controller is not told of.
+pub const DSMC_ACTUATION_SATURATED: u32 = 3;
 /// `dsmc_config_*.adaptation`: a fixed switching gain chi (Theorem 1).
 pub const DSMC_ADAPTATION_FIXED: u32 = 1;
 /// `dsmc_config_*.adaptation`: chi^' = psi |sigma| (eq. 22, Theorem 2) with the drift guard.
@@ -72,6 +84,11 @@ pub struct dsmc_config<R> {
     pub output_limit: R,
     /// A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
     pub min_input_gain: R,
+    /// |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+    /// while u' is clipped; +INFINITY for none. Paper: none.
+    pub rate_limit: R,
+    /// `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+    pub discretization: u32,
 }
 
 /// What the controller is told at one sample (dsmc-core's `Measurement`). There is no time: the
@@ -132,7 +149,7 @@ pub struct dsmc_model<R> {
 pub struct dsmc_output<R> {
     /// The control to hold until the next step: u(t + dt), clamped to the output limit.
     pub u: R,
-    /// u' as integrated: the law (13), or 0 while the output limit holds u.
+    /// u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
     pub u_dot: R,
     /// Part of u' that cancels the nominal dynamics.
     pub u_dot_equivalent: R,
@@ -164,7 +181,8 @@ pub struct dsmc_output<R> {
     pub chi_hat: R,
     /// chi^' (eq. 22); 0 for a fixed chi or while the output limit holds u.
     pub chi_hat_dot: R,
-    /// True while the output limit holds u (anti-windup active).
+    /// True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+    /// clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
     pub saturated: bool,
 }
 
@@ -178,6 +196,19 @@ pub struct dsmc_state<R> {
     pub integral_s: R,
     /// The switching gain chi^ (or the fixed chi).
     pub chi_hat: R,
+}
+
+/// The core's actuation from a `DSMC_ACTUATION_*` kind and the applied u (read for `APPLIED` only).
+pub(crate) fn actuation<R: Float>(kind: u32, applied: R) -> Result<Actuation<R>, Fault> {
+    match kind {
+        DSMC_ACTUATION_COMMANDED => Ok(Actuation::Commanded),
+        DSMC_ACTUATION_APPLIED => Ok(Actuation::Applied(applied)),
+        DSMC_ACTUATION_SATURATED => Ok(Actuation::Saturated),
+        _ => Err(Fault::InvalidKind(
+            "actuation",
+            "DSMC_ACTUATION_COMMANDED (1), DSMC_ACTUATION_APPLIED (2) or DSMC_ACTUATION_SATURATED (3)",
+        )),
+    }
 }
 
 /// `x`, or `None` for +INFINITY (the C spelling of "no limit").
@@ -228,6 +259,16 @@ impl<R: Float> dsmc_config<R> {
                 ));
             }
         };
+        let discretization = match self.discretization {
+            DSMC_DISCRETIZATION_EXPLICIT => Discretization::Explicit,
+            DSMC_DISCRETIZATION_IMPLICIT => Discretization::Implicit,
+            _ => {
+                return Err(Fault::InvalidKind(
+                    "discretization",
+                    "DSMC_DISCRETIZATION_EXPLICIT (1) or DSMC_DISCRETIZATION_IMPLICIT (2)",
+                ));
+            }
+        };
         Ok(Config {
             gains,
             switching,
@@ -235,6 +276,8 @@ impl<R: Float> dsmc_config<R> {
             terminal_time: self.terminal_time,
             u0: self.u0,
             output_limit: limit(self.output_limit),
+            rate_limit: limit(self.rate_limit),
+            discretization,
             min_input_gain: self.min_input_gain,
         })
     }
@@ -281,6 +324,11 @@ impl<R: Float> dsmc_config<R> {
             u0: c.u0,
             output_limit: c.output_limit.unwrap_or(R::infinity()),
             min_input_gain: c.min_input_gain,
+            rate_limit: c.rate_limit.unwrap_or(R::infinity()),
+            discretization: match c.discretization {
+                Discretization::Explicit => DSMC_DISCRETIZATION_EXPLICIT,
+                Discretization::Implicit => DSMC_DISCRETIZATION_IMPLICIT,
+            },
         }
     }
 }
@@ -374,3 +422,126 @@ impl<R: Float> dsmc_state<R> {
         Self { u: s.u, integral_s: s.integral_s, chi_hat: s.chi_hat }
     }
 }
+
+/// `dsmc_design_task_*.sensors`: the controller measures x1 and x2.
+pub const DSMC_SENSORS_STATE: u32 = 1;
+/// `dsmc_design_task_*.sensors`: x1 alone (with `noise`), x2 and x2' from an observer.
+pub const DSMC_SENSORS_POSITION: u32 = 2;
+
+/// The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+/// at t and f, b and their partials at (x1d(t), x1d'(t), t).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_point<R> {
+    /// x1d and its first three derivatives at t.
+    pub reference: dsmc_reference<R>,
+    /// The model at (x1d, x1d', t).
+    pub model: dsmc_model<R>,
+}
+
+/// The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_task<R> {
+    /// The sample time dt > 0, s.
+    pub dt: R,
+    /// The actuator's limit |u| <= output_limit (> 0).
+    pub output_limit: R,
+    /// A bound on |d| >= 0, the model's error in x2'' units.
+    pub d_max: R,
+    /// A bound on |d'| >= 0 (not both 0).
+    pub d_rate_max: R,
+    /// The reference's longest period (or the run's length), s, > 0.
+    pub period: R,
+    /// The position at the start.
+    pub x1: R,
+    /// The velocity at the start.
+    pub x2: R,
+    /// The model at the start, at (x1, x2, t0).
+    pub start_model: dsmc_model<R>,
+    /// `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+    pub sensors: u32,
+    /// The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+    /// read for `DSMC_SENSORS_POSITION` only.
+    pub noise: R,
+}
+
+/// What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+/// `Design`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct dsmc_design_report<R> {
+    /// p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+    pub pole: R,
+    /// max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+    pub required_input: R,
+    /// The index of the point where it is largest.
+    pub required_at: u32,
+    /// The acceleration left for the transient.
+    pub transient_headroom: R,
+    /// max |l''| over [0, T] at the chosen T.
+    pub transient_peak: R,
+    /// The bound on |Lambda| (eq. 14) the switching term is sized for.
+    pub lambda_bound: R,
+    /// The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+    pub observer_order: u32,
+    /// Its L >= |d'| (for `dsmc_observer_init_*`).
+    pub observer_lipschitz: R,
+    /// Its filtering order.
+    pub observer_filtering: u32,
+    /// Its warm-up, s: steps with the observer alone and u held at u0.
+    pub warmup: R,
+}
+
+// The methods are pub(crate): the private bound exposes nothing.
+#[allow(private_bounds)]
+impl<R: Float> dsmc_design_task<R> {
+    /// dsmc-core's `Task`; InvalidKind for an unknown `sensors`.
+    pub(crate) fn to_core(self) -> Result<dsmc_core::Task<R>, Fault> {
+        let sensors = match self.sensors {
+            DSMC_SENSORS_STATE => dsmc_core::Sensors::State,
+            DSMC_SENSORS_POSITION => dsmc_core::Sensors::Position { noise: self.noise },
+            _ => return Err(Fault::InvalidKind("sensors", "DSMC_SENSORS_STATE or DSMC_SENSORS_POSITION")),
+        };
+        Ok(dsmc_core::Task {
+            dt: self.dt,
+            output_limit: self.output_limit,
+            d_max: self.d_max,
+            d_rate_max: self.d_rate_max,
+            period: self.period,
+            x0: [self.x1, self.x2],
+            start_model: *self.start_model.as_core(),
+            sensors,
+        })
+    }
+}
+
+#[allow(private_bounds)]
+impl<R: Float> dsmc_design_report<R> {
+    pub(crate) fn from_core(d: &dsmc_core::Design<R>) -> Self {
+        let observer = d.observer;
+        Self {
+            pole: d.pole,
+            required_input: d.required_input,
+            required_at: u32::try_from(d.required_at).unwrap_or(u32::MAX),
+            transient_headroom: d.transient_headroom,
+            transient_peak: d.transient_peak,
+            lambda_bound: d.lambda_bound,
+            observer_order: observer.map_or(0, |o| o.order as u32),
+            observer_lipschitz: observer.map_or(R::zero(), |o| o.lipschitz),
+            observer_filtering: observer.map_or(0, |o| o.filtering as u32),
+            warmup: observer.map_or(R::zero(), |o| o.warmup),
+        }
+    }
+}
+
+const _: () = {
+    use core::mem::{align_of, size_of};
+    assert!(size_of::<dsmc_design_point<f32>>() == size_of::<dsmc_core::DesignPoint<f32>>());
+    assert!(size_of::<dsmc_design_point<f64>>() == size_of::<dsmc_core::DesignPoint<f64>>());
+    assert!(align_of::<dsmc_design_point<f64>>() == align_of::<dsmc_core::DesignPoint<f64>>());
+    assert!(
+        core::mem::offset_of!(dsmc_design_point<f64>, model)
+            == core::mem::offset_of!(dsmc_core::DesignPoint<f64>, model)
+    );
+};

@@ -1,11 +1,13 @@
 //! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
+mod actuator;
 mod baselines;
 mod bench;
 mod config_args;
 mod controller;
 mod convert;
+mod design;
 mod errors;
 mod estimator;
 mod gains;
@@ -17,6 +19,8 @@ mod noise;
 mod pickle;
 mod plant;
 mod reference;
+mod saturation;
+mod schedule;
 mod simulate;
 mod studies;
 
@@ -26,11 +30,15 @@ mod _dsmc {
     use pyo3::prelude::*;
 
     #[pymodule_export]
+    use crate::actuator::PyActuator;
+    #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
     use crate::bench::_core_study_seconds;
     #[pymodule_export]
     use crate::controller::{ControllerState, PyController, StepOutput};
+    #[pymodule_export]
+    use crate::design::_design;
     #[pymodule_export]
     use crate::estimator::PyEstimator;
     #[pymodule_export]
@@ -55,6 +63,8 @@ mod _dsmc {
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]
     use crate::reference::PySine;
+    #[pymodule_export]
+    use crate::schedule::PySchedule;
     #[pymodule_export]
     use crate::simulate::{Simulation, simulate};
     #[pymodule_export]

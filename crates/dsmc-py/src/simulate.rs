@@ -19,9 +19,10 @@ use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 
 /// The signals a Simulation can hold, their columns per sample, and what each is.
-pub const SIGNALS: [(&str, usize); 18] = [
+pub const SIGNALS: [(&str, usize); 19] = [
     ("x", 2),
     ("u", 1),
+    ("u_applied", 1),
     ("u_dot", 1),
     ("u_dot_equivalent", 1),
     ("u_dot_reaching", 1),
@@ -52,6 +53,8 @@ pub struct Simulation {
     x: Option<Py<PyArray2<f64>>>,
     /// The control: u(t) in continuous mode; in sampled mode the value held over [t, t + dt].
     u: Option<Py<PyArray1<f64>>>,
+    /// The u the plant was given: `u` through the actuator model (equal to `u` without one).
+    u_applied: Option<Py<PyArray1<f64>>>,
     /// u' (the law (13), or 0 while the output limit holds u).
     u_dot: Option<Py<PyArray1<f64>>>,
     /// Part of u' that cancels the nominal dynamics.
@@ -78,6 +81,10 @@ pub struct Simulation {
     chi_hat_dot: Option<Py<PyArray1<f64>>>,
     /// True where the output limit held u.
     saturated: Option<Py<PyArray1<bool>>>,
+    /// The share of the samples after the first second at which the output limit held u (over
+    /// every sample, whatever `record_every`); None for a run of a second or less. Over 5 %,
+    /// `simulate` warns.
+    saturated_share: Option<f64>,
     /// The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4).
     reference: Option<Py<PyArray2<f64>>>,
     /// The terminal function (l, l', l'', l'''), shape (n, 4) (eq. 7).
@@ -172,6 +179,7 @@ struct Columns {
     t: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
+    u_applied: Vec<f64>,
     u_dot: Vec<f64>,
     u_dot_equivalent: Vec<f64>,
     u_dot_reaching: Vec<f64>,
@@ -230,7 +238,7 @@ impl Columns {
                 $(if chosen.has(stringify!($field)) { reserve(&mut c.$field, $k * n, n)?; })+
             };
         }
-        room!(x: 2, u: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
+        room!(x: 2, u: 1, u_applied: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
               acceleration: 1, s: 1, s_dot: 1, sigma: 1, chi_hat: 1, chi_hat_dot: 1, reference: 4, terminal: 4);
         if chosen.has("saturated") {
             reserve(&mut c.saturated, n, n)?;
@@ -255,6 +263,7 @@ impl Columns {
             self.x.extend([p.x1, p.x2]);
         }
         put!(u, o.u);
+        put!(u_applied, p.applied);
         put!(u_dot, o.u_dot);
         put!(u_dot_equivalent, o.u_dot_equivalent);
         put!(u_dot_reaching, o.u_dot_reaching);
@@ -284,6 +293,7 @@ impl Columns {
         controller: Py<PyAny>,
         settings: Py<PyDict>,
         windows: Option<Py<PyDict>>,
+        saturated_share: Option<f64>,
     ) -> PyResult<Simulation> {
         let chosen = self.chosen.unwrap_or_else(Selection::all);
         let n = self.t.len();
@@ -300,6 +310,7 @@ impl Columns {
             reference: matrix("reference", self.reference, 4)?,
             terminal: matrix("terminal", self.terminal, 4)?,
             u: one("u", self.u),
+            u_applied: one("u_applied", self.u_applied),
             u_dot: one("u_dot", self.u_dot),
             u_dot_equivalent: one("u_dot_equivalent", self.u_dot_equivalent),
             u_dot_reaching: one("u_dot_reaching", self.u_dot_reaching),
@@ -313,6 +324,7 @@ impl Columns {
             chi_hat: one("chi_hat", self.chi_hat),
             chi_hat_dot: one("chi_hat_dot", self.chi_hat_dot),
             saturated: chosen.has("saturated").then(|| self.saturated.into_pyarray(py).unbind()),
+            saturated_share,
             t: self.t.into_pyarray(py).unbind(),
             controller,
             settings,
@@ -499,7 +511,7 @@ impl Windows {
         let empty = self.empty;
         let (_, acc, chi) = self.current.get_or_insert((index, empty, f64::NEG_INFINITY));
         *chi = chi.max(p.output.chi_hat);
-        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
+        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.applied)
             && self.error.is_none()
         {
             self.error = Some(e);
@@ -534,6 +546,10 @@ impl Windows {
 /// What `run` records: columns of every `every`-th sample, and the windows' metrics.
 struct Recorder {
     columns: Columns,
+    saturation: crate::saturation::Share,
+    /// (t, x1, x2, x1d, x1d') at every `trail_every`-th sample, for `check_along_run`.
+    trail: Vec<[f64; 5]>,
+    trail_every: usize,
     every: usize,
     count: usize,
     windows: Option<Windows>,
@@ -556,6 +572,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
             recorder.columns.push(p);
         }
         recorder.count += 1;
+        recorder.saturation.push(p.t, p.output.saturated);
+        if (recorder.count - 1).is_multiple_of(recorder.trail_every) {
+            recorder.trail.push([p.t, p.x1, p.x2, p.reference.r, p.reference.r1]);
+        }
         if let Some(w) = &mut recorder.windows {
             w.push(p);
         }
@@ -572,7 +592,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// `controller`: a Controller or one of the baselines (Smc, SuperTwisting, Pid); the run starts
 /// from its present state. `plant`: an InvertedPendulum (the loop then runs without the GIL) or a
 /// Python object with model(t, x) -> Model and acceleration(t, x, u) -> float (its partials are
-/// checked once against finite differences, warning of a mismatch, unless check_model=False).
+/// checked against finite differences at x0 before the run and, after the first run with that
+/// plant object, at 24 states along the run and beside the reference, warning of a mismatch,
+/// unless check_model=False; `dsmc.modeling.check_along_run`). When u sits at the output limit in
+/// more than 5 % of the samples after the first second, a UserWarning says so (`saturated_share`).
 /// `reference`: a Sine, a number or a callable t -> (x1d, x1d', x1d'', x1d'''). `mode`:
 /// "continuous" (controller and plant integrated together by RK4, the paper's setting) or
 /// "sampled" (Controller.step every dt, the plant by `plant_substeps` RK4 steps per sample, u
@@ -584,15 +607,17 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// recorded `x` is the true state; `e` and `e_dot` are the errors the controller used. `record`:
 /// "all" (default) or the names of the signals to keep (t always); `record_every`: keep every
 /// k-th sample only (a long run). `windows`: a length L in s; `sim.windows` then holds the
-/// metrics of `metrics` (on the true error x1 - x1d and u, options `after`, `band`, `cutoff_hz`)
+/// metrics of `metrics` (on the true error x1 - x1d and the u the plant got, options `after`, `band`, `cutoff_hz`)
 /// of each window (t0 + k L, t0 + (k + 1) L], over every sample, and the largest chi^ in each.
+/// `actuator`: an Actuator between the controller's u and the plant (sampled mode): a delay,
+/// quantization, slew limit, lag and limit, what the plant got recorded as `u_applied`.
 ///
 /// Errors, each leaving every object as it was: DsmcError for invalid settings or a run that
 /// failed (the step and time it stopped at, and a divergence named as such), the exception a
 /// Python plant or reference raised, KeyboardInterrupt on Ctrl-C (checked every 50 ms),
 /// MemoryError when the recording would not fit in memory.
 #[pyfunction]
-#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true))]
+#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true, actuator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
@@ -616,11 +641,12 @@ pub fn simulate(
     band: Option<&Bound<'_, PyAny>>,
     cutoff_hz: Option<&Bound<'_, PyAny>>,
     check_model: bool,
+    actuator: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Simulation> {
     let law = Law::of(controller, "controller")?;
     let x0 = state(x0, "x0")?;
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, t0, noise, estimator, warmup)?;
-    let config = args.config;
+    let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
     let start = Loop::new(law, &args.sensors).map_err(core_error)?;
     let every =
         optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
@@ -634,7 +660,11 @@ pub fn simulate(
         Some(length) => Some(Windows::new(length, config.t0, options)?),
         None => None,
     };
-    let recorder = Recorder { columns, every, count: 0, windows };
+    // States along the run for the check of a Python plant's partials (RUN_POINTS of modeling.py).
+    let trail_every = (config.steps / 16).max(1);
+    let trail = Vec::with_capacity(config.steps / trail_every + 2);
+    let recorder =
+        Recorder { columns, saturation: Default::default(), trail, trail_every, every, count: 0, windows };
     let settings = settings(py, &config, plant, reference, controller, noise, estimator)?;
 
     let plant_arg = match plant.cast::<PyInvertedPendulum>() {
@@ -686,10 +716,17 @@ pub fn simulate(
     {
         return Err(error);
     }
+    if check_model && matches!(plant_arg, PlantArg::Python(_)) {
+        let trail: Vec<Vec<f64>> = recorder.trail.iter().map(|row| row.to_vec()).collect();
+        py.import("dsmc.modeling")?.call_method1("check_along_run", (plant, trail))?;
+    }
     let finished = result.map_err(|e| simulation_error(e, &law))?;
     let controller = finished.to_object(py, controller)?;
+    let mut saturation = recorder.saturation;
+    let limit = controller.bind(py).getattr("output_limit")?.extract::<Option<f64>>()?;
+    saturation.warn(py, limit, 0.0)?;
     let windows = recorder.windows.map(|w| w.into_dict(py)).transpose()?.map(Bound::unbind);
-    recorder.columns.into_simulation(py, controller, settings.unbind(), windows)
+    recorder.columns.into_simulation(py, controller, settings.unbind(), windows, saturation.share())
 }
 
 /// The run's settings as a dict, for the record and the plots' labels.
@@ -724,6 +761,8 @@ pub fn settings<'py>(
     d.set_item("controller", repr(controller))?;
     d.set_item("noise", noise.filter(|n| !n.is_none()).map(repr))?;
     d.set_item("estimator", estimator.filter(|e| !e.is_none()).map(repr))?;
+    let actuator = crate::actuator::PyActuator { inner: config.actuator };
+    d.set_item("actuator", (!config.actuator.is_ideal()).then(|| actuator.describe()))?;
     Ok(d)
 }
 
@@ -745,6 +784,7 @@ crate::pickle::pickle_record!(
         t,
         x,
         u,
+        u_applied,
         u_dot,
         u_dot_equivalent,
         u_dot_reaching,
@@ -758,6 +798,7 @@ crate::pickle::pickle_record!(
         chi_hat,
         chi_hat_dot,
         saturated,
+        saturated_share,
         reference,
         terminal,
         controller,

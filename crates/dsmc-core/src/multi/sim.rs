@@ -59,6 +59,9 @@ pub fn simulate_while<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, con
     for v in x0.iter() {
         crate::error::finite(*v, "x0").map_err(fail)?;
     }
+    if !config.actuator.is_ideal() {
+        return Err(fail(Error::Unsupported("an actuator model in an N-channel simulation")));
+    }
     let mut trial = *controller;
     let x = match config.mode {
         Mode::Continuous => continuous(&mut trial, plant, reference, x0, config, record),
@@ -164,7 +167,7 @@ fn continuous<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: us
         let r = reference.at(t);
         let (m, model, true_acceleration) = observe(plant, source, t, &x, &controls(ctrl.config(), &states));
         let l = fit.values(at.elapsed, at.segment_start);
-        let outputs = evaluate(ctrl.config(), &l, &states, &m, &r, &model)?;
+        let outputs = evaluate(ctrl.config(), &l, &states, &m, &r, &model, None)?;
         let rate = |j: usize| SVector::<R, N>::from_fn(|i, _| outputs[i].state_rates()[j]);
         let d = Joint::<R, N>::from_columns(&[m.x2, true_acceleration, rate(0), rate(1), rate(2)]);
         Ok((d, outputs, r))
