@@ -214,3 +214,11 @@ def test_the_study_plants_partials_are_right(case):
     states = [(case.reference.at(tk)[0] * 1.1, case.reference.at(tk)[1] * 0.9) for tk in t]
     assert dsmc.check_model(case.model, t, states).ok
     assert dsmc.check_model(case.true, t, states).ok
+
+
+def test_a_setting_that_is_not_a_number_is_a_dsmc_type_error():
+    """output_limit=None (no actuator limit, as the tuner's page may have it) was float()'s TypeError."""
+    for name in ("dt", "output_limit", "d_max"):
+        keywords = {"dt": 1e-3, "output_limit": 20.0, "d_max": 1.2, name: None}
+        with pytest.raises(dsmc.DsmcTypeError, match=f"{name} must be a number, not None"):
+            dsmc.design(dsmc.InvertedPendulum.paper(), reference=dsmc.Sine.paper(), x0=[0.5, -1.0], **keywords)

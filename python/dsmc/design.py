@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from dsmc._dsmc import Controller, Estimator, MeasurementNoise, Model, Sine, _design, simulate
-from dsmc.errors import DsmcError
+from dsmc.errors import DsmcError, DsmcTypeError
 from dsmc.estimators import Observer
 
 __all__ = ["POINTS", "Design", "design", "reference_values"]
@@ -198,6 +198,14 @@ class Design:
         return f"a sixth of the observer's bandwidth {ch['observer']['bandwidth']:.4g} rad/s for L = d_rate_max"
 
 
+def _number(name: str, value: Any) -> float:
+    """``value`` as a float; DsmcTypeError naming ``name`` for None or anything else float() refuses."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise DsmcTypeError(f"{name} must be a number, not {value!r}") from None
+
+
 def design(
     model: Any,
     *,
@@ -225,11 +233,13 @@ def design(
     nominal model with the disturbance at its bounds and report max |e| and TV(u).
 
     Raises ``DsmcError`` naming the time at which the actuator cannot follow the reference
-    (feedforward plus d_max / |b| beyond 90 % of the limit), or the input at fault.
+    (feedforward plus d_max / |b| beyond 90 % of the limit), or the input at fault (``DsmcTypeError``
+    for a dt, output_limit or d_max that is not a number, None included).
     """
     if sensors not in ("state", "position"):
         raise DsmcError(f"sensors must be 'state' or 'position', not {sensors!r}")
-    dt, output_limit, d_max = float(dt), float(output_limit), float(d_max)
+    dt, output_limit, d_max = (_number(name, value) for name, value in
+                               (("dt", dt), ("output_limit", output_limit), ("d_max", d_max)))
     x = tuple(float(v) for v in np.asarray(x0, dtype=np.float64).ravel())
     if len(x) != 2:
         raise DsmcError(f"x0 must be a state (x1, x2), not {len(x)} values")
