@@ -488,6 +488,14 @@ def test_design_fills_the_controls_with_the_designed_controller(tuner):
     assert answer["report"] == design.report()
 
 
+def test_design_without_an_output_limit_is_a_400_naming_it(tuner):
+    """The paper's study starts with no limit, and dsmc.design needs the actuator's: pressing
+    Design on the page as it opens was a TypeError inside the handler."""
+    status, answer = tuner.json("/api/design", method="POST")
+    assert status == 400 and answer["setting"] == "output_limit" and "give it a value" in answer["error"], answer
+    assert tuner.json("/api/design?output_limit=none", method="POST")[1]["setting"] == "output_limit"
+
+
 def test_the_design_button_passes_the_setting_and_shows_what_comes_back(tuner, monkeypatch):
     """The button's wiring against dsmc.design's interface, with a stand-in design."""
     calls = []

@@ -296,6 +296,8 @@ def designed_settings(study: Study, spec: Any) -> dict[str, Any]:
     """``dsmc.design`` for the plant, sample time, output limit, sensors and noise of ``spec``:
     the tuner's settings of the controller it returns, and its report."""
     v = spec.values
+    if v["output_limit"] is None:  # the paper's study has none; dsmc.design sizes u for one
+        raise SettingError("output_limit", "Design sizes the controller for the actuator's limit: give it a value")
     design = dsmc.design(
         study.plant_with(v["disturbance"]), dt=v["dt"], output_limit=v["output_limit"], reference=study.reference,
         x0=list(study.x0), d_max=study.d_max * v["disturbance"], d_rate_max=None if study.d_rate_max is None
