@@ -630,6 +630,15 @@ class Table:
 
     def acceleration(self, t, x, u):
         return [-x[1] + u][int(t > 0.5)]
+
+
+class ModelTable(Table):
+    """Its model's table ends at t = 0.5 s: model raises KeyError after."""
+
+    def model(self, t, x):
+        if t > 0.5:
+            raise KeyError("no model after 0.5 s")
+        return super().model(t, x)
 '''
 
 
@@ -644,6 +653,13 @@ def test_a_plant_from_a_file_that_raises_is_a_400_saying_so(tmp_path):
             raised = "IndexError: list index out of range"
             assert answer["error"] == f"the run failed: the plant {path}:Table raised {raised}", answer
         assert server.json("/api/run?horizon=0.4")[0] == 200  # still up; the table's own span runs
+    finally:
+        server.close()
+    server = Tuner(plants.resolve(f"{path}:ModelTable"))
+    try:  # Design evaluates the plant's model over the task
+        status, answer = server.json("/api/design?output_limit=50", method="POST")
+        assert status == 400 and answer["setting"] is None, answer
+        assert answer["error"] == f"the run failed: the plant {path}:ModelTable raised KeyError: 'no model after 0.5 s'"
     finally:
         server.close()
 

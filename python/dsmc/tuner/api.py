@@ -16,7 +16,7 @@ import numpy as np
 
 from dsmc._dsmc import metrics, simulate
 from dsmc.errors import DsmcError
-from dsmc.tuner.plants import NAMES, Study
+from dsmc.tuner.plants import Study, plant_errors
 from dsmc.tuner.settings import Run, SettingError, build, parse
 
 __all__ = ["SIGNALS", "metrics_of", "run", "run_query"]
@@ -69,14 +69,8 @@ def run(study: Study, spec: Run, points: int | None = None) -> dict[str, Any]:
     """Simulates ``spec`` on ``study`` and returns the answer of /api/run: t, the signals, the
     metrics, the effective settings. Raises DsmcError for a run the core refuses or that fails,
     a user's plant raising included (whatever it raises: the run failed, not the tuner)."""
-    try:
+    with plant_errors(study):
         sim = simulate(spec.controller, spec.plant, study.reference, list(study.x0), record=_RECORD, **spec.options)
-    except (DsmcError, ArithmeticError):
-        raise
-    except Exception as error:
-        if study.spec in NAMES:  # a defect of the tuner's own plants: not the setting's to answer for
-            raise
-        raise DsmcError(f"the plant {study.spec} raised {type(error).__name__}: {error}") from error
     signals = {
         "x1": sim.x[:, 0], "reference": sim.reference[:, 0], "u": sim.u, "e": sim.e, "sigma": sim.sigma,
         "chi_hat": sim.chi_hat,

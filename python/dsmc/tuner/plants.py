@@ -16,6 +16,8 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +26,7 @@ from dsmc._dsmc import Disturbance, Gains, InvertedPendulum, Model, Sine
 from dsmc.errors import DsmcError
 from dsmc.plant import Plant
 
-__all__ = ["NAMES", "Motor", "ScaledDisturbance", "Study", "resolve"]
+__all__ = ["NAMES", "Motor", "ScaledDisturbance", "Study", "plant_errors", "resolve"]
 
 #: The built-in studies of ``--plant``.
 NAMES = ("paper", "motor")
@@ -68,6 +70,20 @@ class Study:
                 disturbance=scaled_disturbance(d, scale),
             )
         return ScaledDisturbance(self.plant, scale)
+
+
+@contextmanager
+def plant_errors(study: Study) -> Iterator[None]:
+    """Within it, anything a user's plant (``PATH.py:NAME``) raises is a DsmcError saying so: the
+    run failed, not the tuner. The built-in plants' exceptions stay what they are (a defect)."""
+    try:
+        yield
+    except (DsmcError, ArithmeticError):
+        raise
+    except Exception as error:
+        if study.spec in NAMES:
+            raise
+        raise DsmcError(f"the plant {study.spec} raised {type(error).__name__}: {error}") from error
 
 
 def scaled_disturbance(d: Disturbance, scale: float) -> Disturbance:

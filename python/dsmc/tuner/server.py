@@ -42,7 +42,7 @@ from dsmc.errors import DsmcError
 from dsmc.tuner.api import run_query
 from dsmc.tuner.export import LANGUAGES, export
 from dsmc.tuner.jobs import TuneJob
-from dsmc.tuner.plants import Study
+from dsmc.tuner.plants import Study, plant_errors
 from dsmc.tuner.settings import SETTINGS, SettingError, build, defaults, parse, settings_of
 
 __all__ = ["TunerServer", "is_loopback"]
@@ -298,12 +298,13 @@ def designed_settings(study: Study, spec: Any) -> dict[str, Any]:
     v = spec.values
     if v["output_limit"] is None:  # the paper's study has none; dsmc.design sizes u for one
         raise SettingError("output_limit", "Design sizes the controller for the actuator's limit: give it a value")
-    design = dsmc.design(
-        study.plant_with(v["disturbance"]), dt=v["dt"], output_limit=v["output_limit"], reference=study.reference,
-        x0=list(study.x0), d_max=study.d_max * v["disturbance"], d_rate_max=None if study.d_rate_max is None
-        else study.d_rate_max * v["disturbance"], sensors="state" if v["sensors"] == "state" else "position",
-        noise=spec.options["noise"], horizon=v["horizon"],
-    )
+    with plant_errors(study):
+        design = dsmc.design(
+            study.plant_with(v["disturbance"]), dt=v["dt"], output_limit=v["output_limit"], reference=study.reference,
+            x0=list(study.x0), d_max=study.d_max * v["disturbance"], d_rate_max=None if study.d_rate_max is None
+            else study.d_rate_max * v["disturbance"], sensors="state" if v["sensors"] == "state" else "position",
+            noise=spec.options["noise"], horizon=v["horizon"],
+        )
     values = settings_of(design.controller, study)
     values.update(dt=v["dt"], horizon=v["horizon"], acceleration=v["acceleration"], noise=v["noise"],
                   counts=v["counts"], disturbance=v["disturbance"])
