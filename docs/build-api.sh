@@ -21,5 +21,8 @@ print(" ".join(["dsmc"] + [n for n in names if n.split(".")[1] not in dsmc.__all
 rm -rf target/api/python
 # -W error: pdoc reports what it cannot document (an annotation it cannot resolve, a docstring it
 # cannot parse, a link to nothing) as warnings; here each one fails the build.
-"$python" -W error -m pdoc -o target/api/python $modules
+# MUJOCO_GL=disable: import mujoco (for dsmc.mujoco) otherwise loads its glfw rendering backend,
+# which runs a subprocess at import, and pdoc refuses (a warning, so an error here); the API
+# reference renders nothing.
+MUJOCO_GL=disable "$python" -W error -m pdoc -o target/api/python $modules
 echo "API reference: target/doc/dsmc_core/index.html, target/doc/dsmc_ffi/index.html, target/api/python/index.html"
