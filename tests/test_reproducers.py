@@ -3,6 +3,7 @@ DsmcError naming the argument, a MemoryError naming the size, a KeyboardInterrup
 signal, or a correct finite result. Never an abort, a hang or a NaN: every call that a broken
 implementation would make long has a bounded size, so that it fails detectably instead of hanging."""
 
+import importlib.util
 import itertools
 import math
 import signal
@@ -435,3 +436,30 @@ def test_d13_a_huge_t0_is_refused():
 def test_d13_a_moderate_t0_has_distinct_times():
     sim = dsmc.simulate(dsmc.Controller(), PENDULUM, SINE, X0, horizon=0.1, dt=DT, t0=1e5)
     assert np.all(np.diff(sim.t) > 0)
+
+
+# Issue 24 (hardening, round 2): E1-E21 --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["differentiator", "observer"])
+@pytest.mark.parametrize(
+    "order, filtering",
+    [(2**64 - 1, 1), (2, 2**64 - 1), (2**64 - 1, 2**64 - 1), (2**63, 2**63), (2**32 - 1, 1)],
+)
+def test_e1_a_tampered_estimator_pickle_with_a_huge_order_is_refused(kind, order, filtering):
+    """E1: order + filtering wrapped in the core (order 2^64 - 1 and filtering 1 restored an
+    'order 255' differentiator whose velocity stayed 0); now a DsmcError naming the order."""
+    from dsmc._dsmc import _restore
+
+    with pytest.raises(dsmc.DsmcError, match="order"):
+        _restore("Estimator", (kind, (order, 1.0, filtering), None))
+    with pytest.raises((dsmc.DsmcError, OverflowError)):
+        _restore("Estimator", (kind, (2**64, 1.0, 0), None))
+
+
+def test_e1_a_good_estimator_pickle_still_round_trips():
+    import pickle
+
+    d = dsmc.Differentiator(2, 5.0, filtering=1)
+    d.update(0.3, 1e-3)
+    assert pickle.loads(pickle.dumps(d)).__reduce__() == d.__reduce__()

@@ -226,6 +226,35 @@ fn bad_input_is_an_error_and_changes_nothing() {
     assert_eq!(d, before);
 }
 
+/// E1 (issue 24): orders near `usize::MAX` (a tampered pickle, a C caller's `0xFFFFFFFF` on a 32-bit
+/// target) are errors: before, order + filtering wrapped into range (order 255 or 0 stored, a
+/// velocity stuck at 0) or, in a debug build, panicked with "attempt to add with overflow".
+#[test]
+fn orders_that_overflow_are_errors_not_wraps() {
+    let order = Error::OutOfRange {
+        name: "order",
+        range: "1 ..= 7 with the filtering order (from 2 for the observer)",
+    };
+    let huge = [usize::MAX, usize::MAX - 1, usize::MAX - 6, u32::MAX as usize, 1 << 63];
+    for &big in &huge {
+        for (n, nf) in [(big, 1), (1, big), (big, big), (big, 0), (2, big)] {
+            assert_eq!(Differentiator::<f64>::filtering(n, nf, 1.0).unwrap_err(), order, "{n}, {nf}");
+            assert_eq!(Differentiator::<f32>::filtering(n, nf, 1.0).unwrap_err(), order, "{n}, {nf}");
+            assert_eq!(Observer::<f64>::filtering(n, nf, 1.0).unwrap_err(), order, "{n}, {nf}");
+            assert_eq!(Observer::<f32>::filtering(n, nf, 1.0).unwrap_err(), order, "{n}, {nf}");
+        }
+    }
+    // Every sum that wraps to 0 ..= 7 (the old check's blind spot) for each filtering order.
+    for nf in 0..=7usize {
+        for total in 0..=7usize {
+            let n = total.wrapping_sub(nf);
+            if n > 7 {
+                assert_eq!(Differentiator::<f64>::filtering(n, nf, 1.0).unwrap_err(), order, "{n}, {nf}");
+            }
+        }
+    }
+}
+
 /// The observer on a plant whose disturbance the test knows: x1'' = f + b u + d with f = -4 x1,
 /// b = 2, d = 0.5 sin 2t + 0.3 (|d'| <= 1, L = 2). x2^ and d^ converge, their errors shrinking with
 /// tau as the HDD's bounds say (tau^2 for x2, tau for d).

@@ -84,7 +84,8 @@ impl<R: Real> Hdd<R> {
     /// An HDD of order `order` (at least `min_order`) with filtering order `filtering`,
     /// `order + filtering` <= 7, for signals with |f^(n+1)| <= `lipschitz`.
     pub(crate) fn new(order: usize, filtering: usize, lipschitz: R, min_order: usize) -> Result<Self, Error> {
-        if order < min_order || order + filtering > MAX_ORDER {
+        // Checked: a restored or C caller's order near usize::MAX must not wrap into range.
+        if order < min_order || order.checked_add(filtering).is_none_or(|total| total > MAX_ORDER) {
             return Err(Error::OutOfRange {
                 name: "order",
                 range: "1 ..= 7 with the filtering order (from 2 for the observer)",
