@@ -440,6 +440,96 @@ def test_d13_a_moderate_t0_has_distinct_times():
 
 # Issue 24 (hardening, round 2): E1-E21 --------------------------------------------------------------
 
+#: A sweep of one of these runs would go on for a minute or more (1e5 RK4 substeps a sample) if
+#: nothing stopped it.
+LONG_SWEEP = dict(horizon=5.0, dt=DT, mode="sampled", plant_substeps=100_000)
+
+
+def _pool(kind, workers):
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    return (ThreadPoolExecutor if kind == "threads" else ProcessPoolExecutor)(workers)
+
+
+def _free_within(executor, seconds):
+    """True when every worker of ``executor`` takes new work within ``seconds`` (a chunk still
+    running would hold its worker for minutes)."""
+    futures = [executor.submit(abs, -k) for k in range(4)]
+    start = time.monotonic()
+    for future in futures:
+        future.result(timeout=max(0.01, seconds - (time.monotonic() - start)))
+    return time.monotonic() - start < seconds
+
+
+@pytest.mark.parametrize("kind", ["threads", "processes"])
+def test_e2_ctrl_c_stops_the_running_chunks_of_an_executor(kind):
+    """E2: Ctrl-C during sweep(executor=...) raises within the bound, and the chunks already
+    running stop too (before, a thread pool's chunks ran to their end: the process stayed alive)."""
+    with _pool(kind, 2) as executor:
+        _free_within(executor, 60.0)  # the workers started (a process pool's take a moment)
+        plants = [PENDULUM, dsmc.InvertedPendulum(cart_mass=1.2)]
+        late = interrupted(
+            lambda: dsmc.sweep([dsmc.Controller()], plants, SINE, X0, executor=executor, chunks=2, **LONG_SWEEP)
+        )
+        assert late < BOUND
+        assert _free_within(executor, BOUND), "a chunk is still running after Ctrl-C"
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="dask.distributed is not installed")
+def test_e2_ctrl_c_stops_the_running_chunks_on_a_dask_cluster():
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None)
+    with cluster, Client(cluster) as client:
+        executor = client.get_executor()
+        late = interrupted(
+            lambda: dsmc.sweep([dsmc.Controller()], [PENDULUM], SINE, X0, executor=executor, **LONG_SWEEP)
+        )
+        assert late < BOUND
+        assert client.submit(abs, -1, pure=False).result(timeout=BOUND + 1.0) == 1
+
+
+def test_e2_tune_on_a_thread_pool_answers_ctrl_c():
+    pytest.importorskip("cma")
+    with _pool("threads", 2) as executor:
+        late = interrupted(
+            lambda: dsmc.tune("paper", [PENDULUM], SINE, X0, budget=4, popsize=2, executor=executor, **LONG_SWEEP)
+        )
+        assert late < BOUND
+        assert _free_within(executor, BOUND)
+
+
+class _RaisingProgress:
+    """A progress callback that raises on its third call: about 100 ms in when it is called
+    every 50 ms; never, before E3's fix, while no run had finished."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, done, total):
+        self.calls += 1
+        if self.calls >= 3:
+            raise RuntimeError("stop from progress")
+
+
+@pytest.mark.parametrize("where", ["local", "python plant", "threads"])
+def test_e3_progress_is_called_every_50_ms_while_runs_go_on(where):
+    """E3: progress is called about every 50 ms even when no run finishes, so that an exception
+    from it stops a sweep of long runs at once (before: 9.5 s, the first run's end)."""
+    plants = [SlowPlant()] if where == "python plant" else [PENDULUM]
+    # A Python plant's sample is one look (SlowPlant's 1e5 substeps would take 10 s): its run is
+    # long through its samples instead (1e5 of them, 40 s).
+    settings = dict(horizon=100.0, dt=DT) if where == "python plant" else LONG_SWEEP
+    progress = _RaisingProgress()
+    start = time.monotonic()
+    with _pool("threads", 1) as executor:
+        extra = dict(executor=executor) if where == "threads" else {}
+        with pytest.raises(RuntimeError, match="stop from progress"):
+            dsmc.sweep([dsmc.Controller()], plants, SINE, X0, progress=progress, **extra, **settings)
+        assert time.monotonic() - start < 0.15 + BOUND
+        if where == "threads":
+            assert _free_within(executor, BOUND)
+
 
 @pytest.mark.parametrize("kind", ["differentiator", "observer"])
 @pytest.mark.parametrize(

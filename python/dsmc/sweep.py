@@ -8,13 +8,22 @@ a worker. Every dsmc object pickles, so the executor may run in other processes 
 in Python use many cores (define their class at module level, so that it pickles). Each run is a
 function of its own inputs (the noise of plant j is drawn from seed + j whatever chunk it lands
 in), so the result is the same bit for bit however the work is split.
+
+Stopping: Ctrl-C (or an exception from ``progress``) stops a sweep within about 50 ms however it
+runs. With an executor the pending chunks are cancelled and the running ones told to stop through
+a ``Cancellation``: a file that the chunks look for every 50 ms, so that it reaches threads,
+processes and a Dask cluster's workers on the same machine alike (workers on other machines, which
+cannot see the file, run their chunk to its end; the call returns at once all the same).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
+import shutil
+import tempfile
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,9 +158,11 @@ def sweep(
     bit for bit, as a local run (an executor in other processes needs every argument to pickle:
     dsmc's objects do, a Python plant or reference must be importable, e.g. defined at module
     level). `progress`:
-    None or a callable progress(done, total), called about every 50 ms locally, or as each chunk
-    completes with an executor; an exception it raises (or Ctrl-C) stops the sweep and is raised
-    here (pending chunks are cancelled). Raises DsmcError for invalid settings.
+    None or a callable progress(done, total), called about every 50 ms whether or not a run
+    finished since (with an executor, `done` counts the runs of the chunks completed); an
+    exception it raises (or Ctrl-C) stops the sweep within about 50 ms and is raised here (with
+    an executor, pending chunks are cancelled and running ones told to stop). Raises DsmcError
+    for invalid settings.
     """
     controllers, plants = list(controllers), list(plants)
     options = dict(
@@ -180,29 +191,84 @@ def sweep(
     n = _chunk_count(executor, chunks, len(plants))
     bounds = np.linspace(0, len(plants), n + 1).round().astype(int)
     pieces = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-    futures = [
-        executor.submit(_chunk, controllers, plants[a:b], reference, x0, a, options) for a, b in pieces
-    ]
-    done = 0
-    try:
-        parts = []
-        for (a, b), future in zip(pieces, futures):
-            parts.append(Sweep.from_dict(future.result()))
-            done += len(controllers) * (b - a)
-            if progress is not None:
-                progress(done, len(controllers) * len(plants))
-    except BaseException:
-        for future in futures:
-            future.cancel()
-        raise
-    return Sweep.concatenate(parts)
+    with Cancellation() as cancellation:
+        futures = [
+            executor.submit(_chunk, controllers, plants[a:b], reference, x0, a, options, cancellation)
+            for a, b in pieces
+        ]
+        try:
+            results = _gather(futures, [len(controllers) * (b - a) for a, b in pieces], progress)
+        except BaseException:
+            cancellation.set()
+            for future in futures:
+                future.cancel()
+            # The running chunks see the flag within 50 ms; a chunk that cannot see it (another
+            # machine) is not waited for beyond this.
+            wait(futures, timeout=_GRACE)
+            raise
+    return Sweep.concatenate([Sweep.from_dict(r) for r in results])
+
+
+#: How often the caller of an executor's sweep reports progress and answers Ctrl-C, seconds.
+_POLL = 0.05
+#: How long a stopped sweep waits for its running chunks to see the cancellation, seconds.
+_GRACE = 0.3
+
+
+def _gather(futures: list[Future[Any]], runs: list[int], progress: Callable[[int, int], object] | None) -> list[Any]:
+    """The futures' results in order, waiting at most 50 ms at a time (so that Ctrl-C is answered
+    and ``progress(done, total)`` called that often, ``done`` the runs of the chunks completed)."""
+    pending, total = set(futures), sum(runs)
+    while True:
+        if progress is not None:
+            progress(sum(n for f, n in zip(futures, runs) if f not in pending), total)
+        if not pending:
+            return [f.result() for f in futures]
+        finished, pending = wait(pending, timeout=_POLL, return_when=FIRST_COMPLETED)
+        for future in finished:
+            future.result()  # a chunk's error, raised as soon as it comes
+
+
+class Cancellation:
+    """A flag that an executor's chunks can see wherever they run on this machine: set, it is a
+    file in a temporary directory of its own, which a chunk looks for every 50 ms (a ``stat``). It
+    pickles as its path. Used as a context manager, it removes its directory on exit unless it was
+    set: a chunk that starts late (a Dask worker still importing dsmc) must still find the flag,
+    so a cancelled sweep leaves an empty file behind in the temporary directory."""
+
+    def __init__(self) -> None:
+        self.directory = tempfile.mkdtemp(prefix="dsmc-sweep-")
+        self.path = os.path.join(self.directory, "cancelled")
+
+    def set(self) -> None:
+        """Tells every chunk to stop."""
+        with open(self.path, "w"):
+            pass
+
+    def __call__(self) -> bool:
+        """True once set."""
+        return os.path.exists(self.path)
+
+    def __enter__(self) -> Cancellation:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if not self():
+            shutil.rmtree(self.directory, ignore_errors=True)
 
 
 def _chunk(
-    controllers: list[Any], plants: list[Any], reference: Any, x0: Any, offset: int, options: dict[str, Any]
+    controllers: list[Any],
+    plants: list[Any],
+    reference: Any,
+    x0: Any,
+    offset: int,
+    options: dict[str, Any],
+    cancelled: Cancellation | None = None,
 ) -> dict[str, Any]:
-    """One chunk on a worker: the local sweep of plants[offset:...], seeded as in the whole."""
-    return sweep_local(controllers, plants, reference, x0, seed_offset=offset, **options)
+    """One chunk on a worker: the local sweep of plants[offset:...], seeded as in the whole,
+    stopped when ``cancelled`` is set."""
+    return sweep_local(controllers, plants, reference, x0, seed_offset=offset, cancelled=cancelled, **options)
 
 
 def _chunk_count(executor: Executor, chunks: int | None, plants: int) -> int:

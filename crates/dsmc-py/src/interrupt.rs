@@ -1,6 +1,7 @@
 //! Long runs that answer Ctrl-C: a check the simulators' record callbacks call every sample, which
 //! looks for a pending signal about every 50 ms (re-taking the GIL for it when the run has released
-//! it) and for a cancellation by another thread, and says whether to go on.
+//! it), runs the caller's hook there (a sweep's progress and its executor's cancellation), looks for
+//! a cancellation by another thread, and says whether to go on.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -11,6 +12,9 @@ use pyo3::prelude::*;
 const POLL: Duration = Duration::from_millis(50);
 /// Samples between looks at the clock.
 const EVERY: u32 = 256;
+
+/// What a watch runs at each look (see [`Watch::with_hook`]).
+pub type Hook<'a> = &'a dyn Fn(Python<'_>) -> PyResult<()>;
 
 /// The state of the checks of one run.
 pub struct Watch<'a> {
@@ -23,6 +27,9 @@ pub struct Watch<'a> {
     /// Whether this thread looks for signals itself (only Python's main thread can: a sweep's
     /// workers leave it to the calling thread, which sets `cancel`).
     poll: bool,
+    /// Called at each look, after the signals (a sweep's progress, its executor's cancellation):
+    /// an error stops the run as a signal does.
+    hook: Option<Hook<'a>>,
     /// The exception that stopped the run (KeyboardInterrupt, or a signal handler's).
     pub error: Option<PyErr>,
 }
@@ -30,12 +37,34 @@ pub struct Watch<'a> {
 impl<'a> Watch<'a> {
     /// A watch of the calling thread's signals.
     pub fn signals() -> Self {
-        Self { count: 0, every: EVERY, last: Instant::now(), cancel: None, poll: true, error: None }
+        Self {
+            count: 0,
+            every: EVERY,
+            last: Instant::now(),
+            cancel: None,
+            poll: true,
+            hook: None,
+            error: None,
+        }
+    }
+
+    /// The same watch, running `hook` at each look (about every 50 ms).
+    pub fn with_hook(mut self, hook: Hook<'a>) -> Self {
+        self.hook = Some(hook);
+        self
     }
 
     /// A watch of another thread's cancellation only (a sweep's worker).
     pub fn cancelled_by(cancel: &'a AtomicBool) -> Self {
-        Self { count: 0, every: EVERY, last: Instant::now(), cancel: Some(cancel), poll: false, error: None }
+        Self {
+            count: 0,
+            every: EVERY,
+            last: Instant::now(),
+            cancel: Some(cancel),
+            poll: false,
+            hook: None,
+            error: None,
+        }
     }
 
     /// The same watch for a run in `mode`: with k plant substeps per sample it looks at the clock
@@ -66,7 +95,8 @@ impl<'a> Watch<'a> {
         }
         self.last = Instant::now();
         // Takes the GIL if this thread does not hold it (a run that released it), else reuses it.
-        match Python::attach(|py| py.check_signals()) {
+        let hook = self.hook;
+        match Python::attach(|py| py.check_signals().and_then(|()| hook.map_or(Ok(()), |h| h(py)))) {
             Ok(()) => true,
             Err(error) => {
                 self.error = Some(error);

@@ -182,9 +182,12 @@ enum SweepPlant<'py> {
 /// The engine of `dsmc.sweep` (see its docstring there): every controller on every plant, and a
 /// dict of the metrics as (controllers, plants) arrays with `completed` and `errors`.
 /// `seed_offset` is the index of the first plant in the whole sweep, so that a chunk of plants
-/// draws the noise it would have drawn in one local run (plant j from seed + j).
+/// draws the noise it would have drawn in one local run (plant j from seed + j). `progress(done,
+/// total)` is called about every 50 ms (and once at the end), whether or not a run finished since;
+/// `cancelled()`, an executor's chunk being told to stop, is asked as often: true stops the sweep
+/// with a DsmcError, as an exception from `progress` or Ctrl-C stops it with theirs.
 #[pyfunction]
-#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, seed_offset=0))]
+#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, cancelled=None, seed_offset=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_local<'py>(
     py: Python<'py>,
@@ -206,6 +209,7 @@ pub fn sweep_local<'py>(
     cutoff_hz: Option<&Bound<'py, PyAny>>,
     threads: Option<&Bound<'py, PyAny>>,
     progress: Option<Py<PyAny>>,
+    cancelled: Option<Py<PyAny>>,
     seed_offset: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let laws = items(controllers, "controllers", |item, name| Law::of(item, &name))?;
@@ -248,14 +252,25 @@ pub fn sweep_local<'py>(
     let done = AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
     let mut outcomes: Vec<Option<Outcome>> = (0..total).map(|_| None).collect();
+    // The look every 50 ms: progress as it stands, then whether the caller's executor cancelled.
+    let look = |py: Python<'_>| -> PyResult<()> {
+        if let Some(p) = &progress {
+            p.call1(py, (done.load(Ordering::Relaxed), total))?;
+        }
+        match &cancelled {
+            Some(c) if c.call0(py)?.is_truthy(py)? => Err(value_error("the sweep was cancelled")),
+            _ => Ok(()),
+        }
+    };
 
-    // Plants written in Python (or a Python reference): one after another, under the GIL.
+    // Plants written in Python (or a Python reference): one after another, under the GIL, with one
+    // watch across the runs, so that short runs too are looked after every 50 ms.
+    let mut watch = Watch::signals().for_mode(config.mode).with_hook(&look);
     for (k, &(i, j)) in tasks.iter().enumerate() {
         let python_plant = matches!(plants[j], SweepPlant::Python(_));
         if !python_plant && fixed.is_some() {
             continue;
         }
-        let mut watch = Watch::signals().for_mode(config.mode);
         let sensors = sensors.seeded(seed(j));
         let outcome = match &plants[j] {
             SweepPlant::Python(p) => {
@@ -281,7 +296,7 @@ pub fn sweep_local<'py>(
                 _ => continue,
             },
         };
-        if let Some(error) = watch.error {
+        if let Some(error) = watch.error.take() {
             return Err(error);
         }
         if let ReferenceArg::Callable(r) = &reference_arg
@@ -328,19 +343,10 @@ pub fn sweep_local<'py>(
             std::thread::scope(|scope| {
                 let worker = scope.spawn(work);
                 let mut stopped: Option<PyErr> = None;
-                let mut reported = None;
                 loop {
                     let finished = worker.is_finished();
-                    let now = done.load(Ordering::Relaxed);
                     if stopped.is_none() {
-                        let polled = Python::attach(|py| -> PyResult<()> {
-                            py.check_signals()?;
-                            match &progress {
-                                Some(p) if reported != Some(now) => p.call1(py, (now, total)).map(drop),
-                                _ => Ok(()),
-                            }
-                        });
-                        reported = Some(now);
+                        let polled = Python::attach(|py| py.check_signals().and_then(|()| look(py)));
                         if let Err(e) = polled {
                             cancel.store(true, Ordering::Relaxed);
                             stopped = Some(e);
