@@ -553,3 +553,18 @@ def test_e1_a_good_estimator_pickle_still_round_trips():
     d = dsmc.Differentiator(2, 5.0, filtering=1)
     d.update(0.3, 1e-3)
     assert pickle.loads(pickle.dumps(d)).__reduce__() == d.__reduce__()
+
+
+def test_e4_the_issues_function_first_evaluated_at_rest():
+    """E4: f = -c abs(x2) x2 first evaluated at rest, where both methods give 0; before, the
+    complex step was kept and df/dx2 was half the true value everywhere else."""
+    plant = dsmc.model_from(lambda t, x1, x2: -0.3 * abs(x2) * x2, lambda t, x1, x2: 1.0 + 0.0 * x1)
+    plant.model(0.0, (0.0, 0.0))
+    m = plant.model(0.1, (0.2, -1.5))
+    assert math.isclose(m.df_dx2, -2.0 * 0.3 * 1.5, rel_tol=1e-8)
+    assert plant.method["f"] == "central-difference"
+    assert "disagrees" in plant.method_reason["f"] and "x2=-1.5" in plant.method_reason["f"]
+    plant = dsmc.model_from(lambda t, x1, x2: abs(x1), lambda t, x1, x2: 1.0 + 0.0 * x1)
+    plant.model(0.0, (0.0, 0.0))
+    assert math.isclose(plant.model(0.0, (0.7, 0.0)).df_dx1, 1.0, rel_tol=1e-8)
+

@@ -31,16 +31,23 @@ shorter than max(1, |v|). Measured on the paper's pendulum: at most 1.3e-10 abso
 (about 1e-11 relative), within the prediction (test_modeling.py).
 The step is rounded so that v + h and v - h are exact (h is taken as their difference).
 
-``method="auto"`` (the default) decides per function, at the first ``model`` call: the complex
-step is used if the function accepts complex input *and* its complex-step partials agree there
-with central differences within the latter's error estimate (this catches functions that accept
-complex input but drop its imaginary part: ``abs``, ``np.abs``, ``np.real``, ``np.sign``, a
-float array filled in place, ...); otherwise central differences. ``.method`` and repr say which
-was chosen, ``.method_reason`` why. A function that later fails on complex input (a branch not
-taken at the first point) is switched to central differences for good.
+``method="auto"`` (the default) decides per function: the complex step is used while the
+function accepts complex input *and* its complex-step partials agree with central differences
+within the latter's error estimate (this catches functions that accept complex input but drop its
+imaginary part: ``abs``, ``np.abs``, ``np.real``, ``np.sign``, a float array filled in place,
+...); otherwise central differences. The agreement is checked at *every* point, not only at the
+first: a function can agree at one point and not at the next (``-c abs(x2) x2`` first evaluated at
+rest, where both methods give 0, has a complex-step df/dx2 half the true one everywhere else; a
+branch of ``np.where`` not taken at the first point). At the first point where they disagree,
+or where the function fails on complex input, it is switched to central differences for good,
+and that point's partials are already the central differences': auto never returns a partial
+that central differences contradict. ``.method`` and repr say which method is in use,
+``.method_reason`` why.
 
 Cost per ``model`` call and function: one real evaluation plus 3 complex ones (2N + 1 for N
-channels), or plus 6 real ones (4N + 2) with central differences.
+channels) with ``method="complex"``, plus 6 real ones (4N + 2) with ``"central"``; ``"auto"``
+while it uses the complex step: the 3 complex ones and 12 real ones (8N + 4: central differences
+at h and 2h for the check), about twice ``"central"``, for partials exact to rounding.
 """
 
 from __future__ import annotations
@@ -163,7 +170,7 @@ class _Function:
         self.requested = method
         self.method: str | None = _METHODS[method]
         self.reason = (
-            "requested" if self.method is not None else "not decided yet (decided at the first model call)"
+            "requested" if self.method is not None else "not decided yet (checked at every model call)"
         )
         self.step = step
         self.size = 3 if channels is None else 2 * channels + 1
@@ -254,25 +261,18 @@ class _Function:
     def partials(self, z: np.ndarray) -> np.ndarray:
         """dg/dz_k for every k, shape (size,) + shape, by the method in use (deciding it first if
         "auto" has not yet)."""
-        if self.method is None:
-            self._decide(z)
-        if self.method == COMPLEX:
+        if self.requested == "auto" and self.method != CENTRAL:
+            out = self._checked_complex(z)
+        elif self.method == COMPLEX:
             try:
                 out = self._complex(z)
             except DsmcError:
                 raise
             except Exception as error:
-                if self.requested != "auto":
-                    raise DsmcError(
-                        f"{self.name} does not accept complex input at {_describe(z, self.channels)} "
-                        f"({type(error).__name__}: {error}); use method='central' or 'auto'"
-                    ) from error
-                self.method = CENTRAL
-                self.reason = (
-                    f"failed on complex input at {_describe(z, self.channels)} "
-                    f"({type(error).__name__}: {error})"
-                )
-                out = self.central(z)[0]
+                raise DsmcError(
+                    f"{self.name} does not accept complex input at {_describe(z, self.channels)} "
+                    f"({type(error).__name__}: {error}); use method='central' or 'auto'"
+                ) from error
         else:
             out = self.central(z)[0]
         if not np.all(np.isfinite(out)):
@@ -283,16 +283,20 @@ class _Function:
             )
         return out + 0.0  # no negative zeros
 
-    def _decide(self, z: np.ndarray) -> None:
-        """Complex step if the function takes complex input and agrees with central differences."""
+    def _checked_complex(self, z: np.ndarray) -> np.ndarray:
+        """"auto" at the point z: the complex-step partials if the function takes complex input
+        there and they agree with central differences; otherwise the central differences, the
+        method switched to them for good and the reason recorded."""
+        first = self.method is None
         try:
             complex_partials = self._complex(z)
         except DsmcError:
             raise
         except Exception as error:
             self.method = CENTRAL
-            self.reason = f"does not accept complex input ({type(error).__name__}: {error})"
-            return
+            where = "" if first else f" at {_describe(z, self.channels)}"
+            self.reason = f"does not accept complex input{where} ({type(error).__name__}: {error})"
+            return self.central(z)[0]
         d1, h, largest = self.central(z)
         d2 = self.central(z, 2.0)[0]
         # The complex step resolves g' only down to tiny / h: below, h g' underflows. A function
@@ -314,11 +318,14 @@ class _Function:
                 f"({d1[k].tolist()!r}) at {_describe(z, self.channels)}: it drops imaginary parts "
                 "(abs, np.real, np.sign, float(), ...)"
             )
-            return
-        self.method = COMPLEX
-        self.reason = (
-            f"accepts complex input and agrees with central differences at {_describe(z, self.channels)}"
-        )
+            return d1
+        if first:
+            self.method = COMPLEX
+            self.reason = (
+                "accepts complex input and agrees with central differences at every point so far "
+                f"(checked at each, the first {_describe(z, self.channels)})"
+            )
+        return complex_partials
 
 
 def _variable(k: int, channels: int | None) -> str:
