@@ -568,3 +568,10 @@ def test_e4_the_issues_function_first_evaluated_at_rest():
     plant.model(0.0, (0.0, 0.0))
     assert math.isclose(plant.model(0.0, (0.7, 0.0)).df_dx1, 1.0, rel_tol=1e-8)
 
+
+@pytest.mark.parametrize("value", ["1.5", b"1.5", np.array("1.5"), np.datetime64("2020-01-01")])
+def test_e19_model_from_refuses_a_function_returning_text(value):
+    """E19: a function returning the string "1.5" was read as the number 1.5."""
+    plant = dsmc.model_from(lambda t, x1, x2: value, lambda t, x1, x2: 1.0)
+    with pytest.raises(dsmc.DsmcError, match="not numbers"):
+        plant.model(0.0, (0.1, 0.0))

@@ -210,6 +210,11 @@ class _Function:
                     "for real input"
                 )
             out = out.real
+        if out.dtype.kind in "SUVMm":  # "1.5", b"1.5", datetimes: numbers only by NumPy's conversion
+            raise DsmcError(
+                f"{self.name}({_describe(z, self.channels)}) returned {value!r} "
+                f"(of type {type(value).__name__}), not numbers"
+            )
         try:
             out = out.astype(np.float64)
         except (TypeError, ValueError):
