@@ -200,7 +200,7 @@ def test_format_and_dpi_reach_the_files(tmp_path):
     result = cli("paper", "--out", str(tmp_path), "--format", "jpg", check=False)
     assert result.returncode == 2 and "invalid choice: 'jpg'" in result.stderr
     result = cli("paper", "--out", str(tmp_path), "--dpi", "0", check=False)
-    assert result.returncode == 2 and "--dpi must be > 0" in result.stderr
+    assert result.returncode == 2 and "--dpi: must be an integer in [1, 1200], not 0" in result.stderr
 
 
 def test_gains_and_settings_reach_the_controller(tmp_path):

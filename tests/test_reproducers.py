@@ -575,3 +575,86 @@ def test_e19_model_from_refuses_a_function_returning_text(value):
     plant = dsmc.model_from(lambda t, x1, x2: value, lambda t, x1, x2: 1.0)
     with pytest.raises(dsmc.DsmcError, match="not numbers"):
         plant.model(0.0, (0.1, 0.0))
+
+
+# The command line's convention (E5-E11, E17, E21 and issue 25's snags) ---------------------------
+
+
+def run_cli(capsys, *argv):
+    """``python -m dsmc *argv`` in this process: (exit status, stdout, stderr)."""
+    from dsmc.cli import main
+
+    try:
+        code = main(list(argv), prog="dsmc")
+    except SystemExit as exit_:
+        code = exit_.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_usage_error(capsys, argv, *words):
+    """Exit status 2, one line on stderr naming ``words``, no traceback, nothing on stdout."""
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 2, (code, err)
+    assert err.count("\n") == 1 and "Traceback" not in err and out == "", err
+    for word in words:
+        assert word in err, err
+    return err
+
+
+def test_e5_an_unwritable_out_is_one_line_before_any_work(capsys, tmp_path):
+    """E5: --out in an unwritable place was a traceback, after the whole study ran."""
+    start = time.monotonic()
+    assert_usage_error(capsys, ["paper", "--out", "/proc/forbidden"], "--out /proc/forbidden", "cannot write")
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert_usage_error(capsys, ["paper", "--out", str(blocker)], "not a directory")
+    assert_usage_error(capsys, ["paper", "--out", str(blocker / "below")], "cannot write")
+    assert time.monotonic() - start < 5.0  # the paper study takes longer: it did not run
+
+
+def test_e6_figures_and_json_are_written_whole_or_not_at_all(tmp_path):
+    """E6: Ctrl-C while a figure was written left a truncated PNG."""
+    from dsmc.plotting import save
+    from dsmc.studies.common import write_json
+
+    class Interrupted:
+        def savefig(self, path, **kw):
+            with open(path, "wb") as f:
+                f.write(b"\x89PNG half")
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        save(Interrupted(), tmp_path, "figure")
+    assert list(tmp_path.iterdir()) == []
+    write_json(tmp_path / "a.json", {"x": 1.0})
+    with pytest.raises(TypeError):
+        write_json(tmp_path / "a.json", {"x": object()})
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
+    assert (tmp_path / "a.json").read_text() == '{\n  "x": 1.0\n}\n'
+
+
+def test_e6_a_failed_study_leaves_no_empty_out(capsys, tmp_path):
+    out = tmp_path / "new"
+    code, _, err = run_cli(capsys, "compare", "--out", str(out), "--dt", "-1")
+    assert code == 1 and "dt must be > 0" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("dpi", ["0", "1201", "1000000", "-3", "x"])
+def test_e7_dpi_has_a_range(capsys, dpi):
+    """E7: --dpi 1000000 was a std::bad_alloc traceback and 5000 took 218 s."""
+    assert_usage_error(capsys, ["paper", "--out", "unused", "--dpi", dpi], "--dpi", "[1, 1200]")
+
+
+@pytest.mark.parametrize(
+    "argv, suggestion",
+    [(["paper", "--terminal_time", "1"], "--terminal-time"), (["paper", "--horizn", "1"], "--horizon"),
+     (["robustness", "--tolerence=1"], "--tolerance"), (["sensors", "--count", "4"], None)],
+)
+def test_issue_25_a_misspelt_option_gets_a_did_you_mean(capsys, argv, suggestion):
+    """Before any other check (here --out is missing too)."""
+    if suggestion is None:  # a unique prefix is argparse's abbreviation, not a misspelling
+        assert_usage_error(capsys, argv, "--out")
+    else:
+        assert_usage_error(capsys, argv, f"did you mean {suggestion}?")

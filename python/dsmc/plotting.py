@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, Literal, Union
 import numpy as np
 
 from dsmc._dsmc import MultiSimulation, Simulation
+from dsmc._files import write_atomically
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -100,18 +101,15 @@ def save(
     format: str | None = None,  # noqa: A002  (the command line's name)
     dpi: int | None = None,
 ) -> Path:
-    """Writes ``fig`` to ``out_dir/stem.FORMAT`` (``out_dir`` created if missing) and returns
-    the path. The format and resolution are ``format``/``dpi`` if given, else ``args.format`` and
+    """Writes ``fig`` to ``out_dir/stem.FORMAT`` (``out_dir`` created if missing; the file
+    written whole under a temporary name, then renamed) and returns the path. The format and resolution are ``format``/``dpi`` if given, else ``args.format`` and
     ``args.dpi`` (the command line's ``--format`` and ``--dpi``), else png at 150 dpi."""
     fmt = format if format is not None else getattr(args, "format", None) or "png"
     resolution = dpi if dpi is not None else getattr(args, "dpi", None) or 150
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, not {fmt!r}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{stem}.{fmt}"
-    fig.savefig(path, format=fmt, dpi=resolution)
-    return path
+    # Written to a temporary name and renamed: Ctrl-C mid-write leaves no truncated figure.
+    return write_atomically(Path(out_dir) / f"{stem}.{fmt}", lambda p: fig.savefig(p, format=fmt, dpi=resolution))
 
 
 # --- what a run holds -----------------------------------------------------------------------

@@ -8,7 +8,15 @@ A study module ``dsmc/studies/<name>.py`` defines:
 - ``DESCRIPTION: str``: the text of ``python -m dsmc NAME --help``;
 - ``add_arguments(parser: argparse.ArgumentParser) -> None``: adds the study's own options;
 - ``main(args: argparse.Namespace) -> list[pathlib.Path]``: runs the study, writes its files into
-  ``args.out``, prints a summary, and returns the files written.
+  ``args.out``, prints a summary, and returns the files written;
+- optionally ``check(args: argparse.Namespace) -> None``: raises ``ValueError`` for options that
+  do not go together (run before any work: a usage error, exit status 2).
+
+Give each option its range with ``dsmc.studies.common.bounded`` (``type=bounded(int, 1, 1000)``);
+an option of plain ``type=float`` is made to refuse NaN and infinities. ``dsmc.cli`` (its
+docstring has the whole convention) checks every option, creates ``--out`` and checks it is
+writable before ``main`` runs; write figures with ``dsmc.plotting.save`` and JSON with
+``dsmc.studies.common.write_json``, which write whole files (a temporary name, renamed).
 
 The command line adds ``--out DIR`` (required, a ``pathlib.Path``; ``main`` creates it),
 ``--format {png,pdf,svg}`` (default png) and ``--dpi N`` (default 150) to every study itself; save

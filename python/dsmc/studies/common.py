@@ -1,5 +1,6 @@
 """What the studies share: the ``--gains`` and ``--set`` options of the studies that run the
-paper's controller, JSON output, and a progress bar for long sweeps."""
+paper's controller, option types with their ranges (``bounded``), JSON output that strict parsers
+read, and a progress bar for long sweeps."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from dsmc._dsmc import Gains, MultiController
+from dsmc._files import write_atomically
 
 __all__ = [
     "CONTROLLER_KEYWORDS",
@@ -21,6 +23,8 @@ __all__ = [
     "MULTI_CONTROLLER_KEYWORDS",
     "ProgressBar",
     "add_controller_options",
+    "bounded",
+    "finite_float",
     "controller_options",
     "gains_with",
     "parse_assignments",
@@ -143,23 +147,76 @@ def controller_options(args: argparse.Namespace, base: Gains | None = None) -> t
     return gains_with(base, getattr(args, "gains", {}) or {}), dict(getattr(args, "settings", {}) or {})
 
 
-def _json_ready(value: Any) -> Any:
-    """``value`` with NaN and infinities as None (JSON has neither) and tuples as lists."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
+def finite_float(text: str) -> float:
+    """An argparse type: a finite float (NaN and infinities are a usage error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, not {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, not {text!r}")
     return value
 
 
+def bounded(
+    kind: type = float, low: float | None = None, high: float | None = None, *, above: bool = False
+) -> Callable[[str], Any]:
+    """An argparse type: a finite ``kind`` (float or int) in [low, high] (``above``: low itself
+    excluded, (low, high]); out of range it is a usage error naming the range, e.g. "must be an
+    integer in [1, 1000000], not 0"."""
+    what = "an integer" if kind is int else "a number"
+    interval = f"{'(' if above or low is None else '['}{_g(low, '-inf')}, {_g(high, 'inf')}{')' if high is None else ']'}"
+
+    def parse(text: str) -> Any:
+        if kind is int:
+            try:
+                value: Any = int(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"must be {what} in {interval}, not {text!r}") from None
+        else:
+            value = finite_float(text)
+        if (low is not None and (value < low or (above and value == low))) or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"must be {what} in {interval}, not {text}")
+        return value
+
+    parse.__name__ = kind.__name__  # argparse's "invalid <name> value" names the kind
+    return parse
+
+
+def _g(value: float | None, missing: str) -> str:
+    return missing if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _json_ready(value: Any, where: str, replaced: dict[str, str]) -> Any:
+    """``value`` with NaN and infinities as None (JSON has neither; each recorded in ``replaced``
+    by its path) and tuples as lists."""
+    if isinstance(value, float):
+        if math.isfinite(value):
+            return value
+        replaced[where or "(the value)"] = repr(value)
+        return None
+    if isinstance(value, dict):
+        return {k: _json_ready(v, f"{where}.{k}" if where else str(k), replaced) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v, f"{where}[{i}]", replaced) for i, v in enumerate(value)]
+    return value
+
+
+#: The key under which ``write_json`` notes the values it wrote as null.
+NULL_NOTE = "non_finite_as_null"
+
+
 def write_json(path: str | Path, data: Any) -> Path:
-    """Writes ``data`` as indented JSON (NaN and infinities as null) to ``path``; returns it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_json_ready(data), indent=2, allow_nan=False) + "\n")
-    return path
+    """Writes ``data`` as indented JSON that a strict parser reads to ``path`` (written whole under
+    a temporary name, then renamed) and returns it. NaN and infinities, which JSON has not, are
+    written as null, and a dict gets a note of them under ``"non_finite_as_null"``: {path: "nan",
+    ...}."""
+    replaced: dict[str, str] = {}
+    ready = _json_ready(data, "", replaced)
+    if replaced and isinstance(ready, dict):
+        ready[NULL_NOTE] = replaced
+    text = json.dumps(ready, indent=2, allow_nan=False) + "\n"
+    return write_atomically(path, lambda p: p.write_text(text))
 
 
 class ProgressBar:
