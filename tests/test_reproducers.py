@@ -648,6 +648,17 @@ def test_e7_dpi_has_a_range(capsys, dpi):
 
 
 @pytest.mark.parametrize(
+    "argv, word",
+    [(["--step-at", "20"], "--step-at"), (["--step-at", "0"], "--step-at"), (["--gains-at", "3"], "--gains-at"),
+     (["--gains-at", "11.8"], "--gains-at"), (["--window", "0"], "--window"), (["--window", "nan"], "--window")],
+)
+def test_e8_setpoint_times_out_of_order_are_named(capsys, tmp_path, argv, word):
+    """E8: bad times gave NumPy's "zero-size array" message, after the runs."""
+    assert_usage_error(capsys, ["setpoint", "--out", str(tmp_path / "o"), *argv], word)
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
     "argv, suggestion",
     [(["paper", "--terminal_time", "1"], "--terminal-time"), (["paper", "--horizn", "1"], "--horizon"),
      (["robustness", "--tolerence=1"], "--tolerance"), (["sensors", "--count", "4"], None)],

@@ -11,7 +11,6 @@ restart at 0 and u goes on continuously.
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +18,8 @@ from typing import Any
 import numpy as np
 
 import dsmc
+from dsmc.plotting import save
+from dsmc.studies.common import bounded, write_json
 
 NAME = "setpoint"
 HELP = "a set-point step and a mid-run gain change on the paper's pendulum, naive and bumpless"
@@ -161,7 +162,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--to", dest="target", type=float, default=d.target, help="set point stepped to, rad")
     parser.add_argument("--step-at", type=float, default=d.step_at, help="time of the set-point step, s")
     parser.add_argument("--gains-at", type=float, default=d.gains_at, help="time of the gain change, s")
-    parser.add_argument("--window", type=float, default=d.window, help="how long after a change its jumps are measured, s")
+    parser.add_argument(
+        "--window", type=bounded(float, 0.0, None, above=True), default=d.window,
+        help="how long after a change its jumps are measured, s",
+    )
+
+
+def check(args: argparse.Namespace) -> None:
+    """The times in order: 0 < --step-at, each change's window over before the next change and
+    before the end of the run (the horizon)."""
+    horizon = SetpointSettings().horizon
+    if not 0.0 < args.step_at:
+        raise ValueError(f"--step-at must be > 0 s, not {args.step_at:g}")
+    if not args.step_at + args.window <= args.gains_at:
+        raise ValueError(
+            f"--gains-at ({args.gains_at:g} s) must come at least --window ({args.window:g} s) after --step-at "
+            f"({args.step_at:g} s)"
+        )
+    if not args.gains_at + args.window <= horizon:
+        raise ValueError(
+            f"--gains-at + --window ({args.gains_at:g} + {args.window:g} s) must be at most the run's {horizon:g} s"
+        )
 
 
 def main(args: argparse.Namespace) -> list[Path]:
@@ -169,14 +190,9 @@ def main(args: argparse.Namespace) -> list[Path]:
     settings = SetpointSettings(start=args.start, target=args.target, step_at=args.step_at, gains_at=args.gains_at, window=args.window)
     naive, bumpless = run(settings, bumpless=False), run(settings, bumpless=True)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     data = summary(naive, bumpless, settings)
-    path = out / "setpoint.json"
-    path.write_text(json.dumps(data, indent=2) + "\n")
-    fig_path = out / f"setpoint.{getattr(args, 'format', 'png')}"
-    figure(naive, bumpless, settings).savefig(fig_path, dpi=getattr(args, "dpi", 150))
-    for p in (path, fig_path):
-        print(p)
+    path = write_json(out / "setpoint.json", data)
+    fig_path = save(figure(naive, bumpless, settings), out, "setpoint", args)
     for name in ("naive", "bumpless"):
         d = data[name]
         print(f"{name}: overshoot {d['overshoot']:.2%} of the step, max |du| {d['max_abs_u_jump']:.3g} N, max chi^ jump {d['max_chi_hat_jump']:.3g}")
