@@ -659,6 +659,43 @@ def test_e8_setpoint_times_out_of_order_are_named(capsys, tmp_path, argv, word):
 
 
 @pytest.mark.parametrize(
+    "argv, word",
+    [(["--counts", "0"], "--counts"), (["--counts", "-5"], "--counts"), (["--seeds", "0"], "--seeds"),
+     (["--noise", "-1"], "--noise"), (["--horizon", "1"], "--horizon"), (["--seed", "-1"], "--seed")],
+)
+def test_e9_e10_sensors_bad_arguments_are_named(capsys, argv, word):
+    """E9: sensors --counts 0 answered "no cutoff of the scan kept the pendulum up" (issue 25: it
+    exits 2 naming counts); E10: --seeds 0 wrote NaN tokens into the JSON."""
+    assert_usage_error(capsys, ["sensors", "--out", "unused", *argv], word)
+
+
+def test_e9_sensors_run_raises_a_bad_setting_instead_of_calling_it_a_failed_run():
+    from dsmc.studies.sensors import SensorSettings, run
+
+    with pytest.raises(dsmc.DsmcError, match="counts"):
+        run(SensorSettings(horizon=2.5, counts=0))
+
+
+def test_e10_json_is_strict_with_a_note_of_each_null():
+    """E10: NaN tokens, which strict parsers (JSON itself) reject."""
+    import json
+
+    from dsmc.studies.common import NULL_NOTE, write_json
+
+    def strict(token):
+        raise ValueError(f"not JSON: {token}")
+
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        path = write_json(Path(d) / "x.json", {"a": math.nan, "b": [1.0, math.inf], "c": {"d": -math.inf}})
+        data = json.loads(path.read_text(), parse_constant=strict)
+    assert data["a"] is None and data["b"] == [1.0, None] and data["c"] == {"d": None}
+    assert data[NULL_NOTE] == {"a": "nan", "b[1]": "inf", "c.d": "-inf"}
+
+
+@pytest.mark.parametrize(
     "argv, suggestion",
     [(["paper", "--terminal_time", "1"], "--terminal-time"), (["paper", "--horizn", "1"], "--horizon"),
      (["robustness", "--tolerence=1"], "--tolerance"), (["sensors", "--count", "4"], None)],

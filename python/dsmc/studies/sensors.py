@@ -10,7 +10,6 @@ as a careful engineer would (the cutoff that tracks best, from a scan).
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,8 @@ from typing import Any
 import numpy as np
 
 import dsmc
+from dsmc.plotting import save
+from dsmc.studies.common import bounded, write_json
 
 NAME = "sensors"
 HELP = "position-only control: the paper's pendulum on an encoder, with dsmc's estimators and a filtered difference"
@@ -109,10 +110,13 @@ def scores(sim: dsmc.Simulation, settings: SensorSettings) -> dict[str, float]:
 
 
 def _safe(settings: SensorSettings, row: str, seed: int, cutoff: float | None = None) -> dict[str, float] | None:
-    """The scores of a run, or None if it failed (a cutoff too low can lose the pendulum)."""
+    """The scores of a run, or None if the run failed (a cutoff too low can lose the pendulum).
+    A setting refused before the run (no ``step`` on the error: counts=0, say) is raised."""
     try:
         return scores(_run(settings, row, seed, cutoff), settings)
-    except dsmc.DsmcError:
+    except dsmc.DsmcError as error:
+        if not hasattr(error, "step"):
+            raise
         return None
 
 
@@ -231,11 +235,19 @@ def figures(study: Sensors) -> dict[str, Any]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The study's own options."""
     d = SensorSettings()
-    parser.add_argument("--horizon", type=float, default=d.horizon, help="simulated time, s")
-    parser.add_argument("--noise", type=float, default=d.noise, help="standard deviation of the noise on x1 before the encoder, rad")
-    parser.add_argument("--counts", type=int, default=d.counts, help="encoder counts per turn")
-    parser.add_argument("--seed", type=int, default=d.seed, help="seed of the noise of the reported runs")
-    parser.add_argument("--seeds", type=int, default=d.seeds, help="seeds 0 .. N-1 for the spread of the encoder rows")
+    parser.add_argument(
+        "--horizon", type=bounded(float, d.after, 1e6, above=True), default=d.horizon,
+        help=f"simulated time, s, more than the {d.after:g} s after which the errors count",
+    )
+    parser.add_argument(
+        "--noise", type=bounded(float, 0.0, 1.0), default=d.noise,
+        help="standard deviation of the noise on x1 before the encoder, rad",
+    )
+    parser.add_argument("--counts", type=bounded(int, 1, 2**31 - 1), default=d.counts, help="encoder counts per turn")
+    parser.add_argument("--seed", type=bounded(int, 0, 2**64 - 1), default=d.seed, help="seed of the noise of the reported runs")
+    parser.add_argument(
+        "--seeds", type=bounded(int, 1, 10_000), default=d.seeds, help="seeds 0 .. N-1 for the spread of the encoder rows"
+    )
 
 
 def main(args: argparse.Namespace) -> list[Path]:
@@ -243,17 +255,9 @@ def main(args: argparse.Namespace) -> list[Path]:
     settings = SensorSettings(horizon=args.horizon, noise=args.noise, counts=args.counts, seed=args.seed, seeds=args.seeds)
     study = run(settings)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     data = summary(study)
-    path = out / "sensors.json"
-    path.write_text(json.dumps(data, indent=2) + "\n")
-    paths = [path]
-    for stem, fig in figures(study).items():
-        p = out / f"{stem}.{getattr(args, 'format', 'png')}"
-        fig.savefig(p, dpi=getattr(args, "dpi", 150))
-        paths.append(p)
-    for p in paths:
-        print(p)
+    paths = [write_json(out / "sensors.json", data)]
+    paths += [save(fig, out, stem, args) for stem, fig in figures(study).items()]
     for row in ROWS:
         s = data[row]
         print(f"{row:30} max |e| {s['max_abs_error_after_2s']:.2e} rad, RMS {s['rms_error_after_2s']:.2e} rad, TV(u) {s['total_variation_u']:.0f} N")
