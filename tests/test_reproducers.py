@@ -695,6 +695,18 @@ def test_e10_json_is_strict_with_a_note_of_each_null():
     assert data[NULL_NOTE] == {"a": "nan", "b[1]": "inf", "c.d": "-inf"}
 
 
+@pytest.mark.parametrize("runs", ["10000000000", "0", "1e10"])
+def test_e11_robustness_runs_has_a_range(capsys, runs):
+    """E11: --runs 1e10 (10000000000) was a NumPy memory traceback."""
+    assert_usage_error(capsys, ["robustness", "--out", "unused", "--runs", runs], "--runs")
+
+
+@pytest.mark.parametrize("tolerance", ["nan", "-1", "0", "inf"])
+def test_e21_robustness_tolerance_must_be_positive(capsys, tolerance):
+    """E21: --tolerance nan or -1 was accepted and reported 0 %."""
+    assert_usage_error(capsys, ["robustness", "--out", "unused", "--tolerance", tolerance], "--tolerance")
+
+
 @pytest.mark.parametrize(
     "argv, suggestion",
     [(["paper", "--terminal_time", "1"], "--terminal-time"), (["paper", "--horizn", "1"], "--horizon"),

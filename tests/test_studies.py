@@ -105,7 +105,7 @@ def test_robustness_writes_its_figure_and_json_reproducibly(tmp_path):
 
 def test_study_commands_reject_bad_settings(tmp_path):
     result = cli("robustness", "--out", str(tmp_path), "--runs", "0", check=False)
-    assert result.returncode == 1 and "runs must be >= 1" in result.stderr
+    assert result.returncode == 2 and "--runs: must be an integer in [1, 1000000], not 0" in result.stderr
     result = cli("robustness", "--out", str(tmp_path), "--runs", "2", "--mode", "continuous", "--noise", check=False)
     assert result.returncode == 1 and "noise needs mode sampled" in result.stderr
     result = cli("compare", "--out", str(tmp_path), "--dt", "-1", check=False)

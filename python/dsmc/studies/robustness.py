@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from dsmc._dsmc import Disturbance, InvertedPendulum, Sine
-from dsmc.studies.common import ProgressBar, add_controller_options, write_json
+from dsmc.studies.common import ProgressBar, add_controller_options, bounded, write_json
 from dsmc.studies.compare import CONTROLLERS, COLOURS, LABELS, SHORT, CompareSettings
 from dsmc.studies.paper import PAPER_X0
 from dsmc.sweep import Sweep, sweep
@@ -348,10 +348,10 @@ varies)."""
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The study's settings, --threads, --no-progress, and --gains/--set for the paper's controller."""
-    parser.add_argument("--runs", type=int, default=_DEFAULTS.runs, help="number of pendulums drawn")
-    parser.add_argument("--seed", type=int, default=_DEFAULTS.seed, help="seed of the draws (and of the noise)")
-    parser.add_argument("--horizon", type=float, default=_DEFAULTS.horizon, help="simulated time, s")
-    parser.add_argument("--dt", type=float, default=_DEFAULTS.dt, help="sampling period (RK4 step), s")
+    parser.add_argument("--runs", type=bounded(int, 1, 1_000_000), default=_DEFAULTS.runs, help="number of pendulums drawn")
+    parser.add_argument("--seed", type=bounded(int, 0, 2**64 - 1), default=_DEFAULTS.seed, help="seed of the draws (and of the noise)")
+    parser.add_argument("--horizon", type=bounded(float, 0.0, 1e6, above=True), default=_DEFAULTS.horizon, help="simulated time, s")
+    parser.add_argument("--dt", type=bounded(float, 0.0, 1.0, above=True), default=_DEFAULTS.dt, help="sampling period (RK4 step), s")
     parser.add_argument(
         "--mode", choices=("continuous", "sampled"), default=_DEFAULTS.mode,
         help="sampled: controllers step every dt; continuous: integrated with the plant by RK4",
@@ -361,12 +361,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the x2' the paper's controller uses (the baselines use none)",
     )
     parser.add_argument(
-        "--tolerance", type=float, default=_DEFAULTS.tolerance,
+        "--tolerance", type=bounded(float, 0.0, None, above=True), default=_DEFAULTS.tolerance,
         help=f"a run is within tolerance if max |x1 - x1d| for t >= {_DEFAULTS.after:g} s is at most this, rad",
     )
     parser.add_argument("--noise", action="store_true", help="add compare's measurement noise (sampled mode only)")
     parser.add_argument(
-        "--threads", type=int, default=None, help="worker threads, at most 256 (default: one per core)"
+        "--threads", type=bounded(int, 1, 256), default=None, help="worker threads, at most 256 (default: one per core)"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_controller_options(parser)
