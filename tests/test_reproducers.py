@@ -708,6 +708,39 @@ def test_e21_robustness_tolerance_must_be_positive(capsys, tolerance):
 
 
 @pytest.mark.parametrize(
+    "study, option", [("soak", "--hours"), ("paper", "--horizon"), ("compare", "--dt"), ("arm", "--terminal-time")]
+)
+def test_e17_a_nan_option_is_named_as_the_option(capsys, study, option):
+    """E17: --hours nan was reported as the core's "t_final"; now every float option is finite."""
+    assert_usage_error(capsys, [study, "--out", "unused", option, "nan"], option, "finite")
+
+
+def test_e17_a_nan_horizon_is_called_horizon():
+    with pytest.raises(dsmc.DsmcError, match="horizon") as error:
+        dsmc.simulate(dsmc.Controller(), PENDULUM, SINE, X0, horizon=math.nan, dt=DT)
+    assert "t_final" not in str(error.value)
+
+
+class NanPlant:
+    """The paper's pendulum whose acceleration turns NaN at t >= 0.1 s."""
+
+    def model(self, t, x):
+        return PENDULUM.model(t, x)
+
+    def acceleration(self, t, x, u):
+        return math.nan if t >= 0.1 else PENDULUM.acceleration(t, x, u)
+
+
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+def test_e17_a_plant_returning_nan_is_not_called_an_unstable_loop(mode):
+    """Sampled, the NaN reached the plant state through RK4 and was called a divergence."""
+    with pytest.raises(dsmc.DsmcError) as error:
+        dsmc.simulate(dsmc.Controller(), NanPlant(), SINE, X0, horizon=1.0, dt=DT, mode=mode)
+    assert "unstable loop" not in str(error.value) and "not finite" in str(error.value)
+    assert error.value.diverged is False
+
+
+@pytest.mark.parametrize(
     "argv, suggestion",
     [(["paper", "--terminal_time", "1"], "--terminal-time"), (["paper", "--horizn", "1"], "--horizon"),
      (["robustness", "--tolerence=1"], "--tolerance"), (["sensors", "--count", "4"], None)],

@@ -425,6 +425,7 @@ fn rename_horizon(error: dsmc_core::Error) -> dsmc_core::Error {
     use dsmc_core::Error;
     match error {
         Error::NotPositive("t_final") => Error::NotPositive("horizon"),
+        Error::NonFinite("t_final") => Error::NonFinite("horizon"),
         Error::NonFinite("t_final / dt") => Error::NonFinite("horizon / dt"),
         Error::Overflow("t_final / dt") => {
             Error::OutOfRange { name: "horizon / dt", range: "below 1e15 samples" }

@@ -10,7 +10,6 @@ The paper's own adaptation (22) runs on the same sensors, to show when it diverg
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -19,6 +18,8 @@ from typing import Any
 import numpy as np
 
 import dsmc
+from dsmc.plotting import save
+from dsmc.studies.common import bounded, write_json
 
 NAME = "soak"
 HELP = "the recommended controller on the paper's pendulum for a day, with an encoder and noise"
@@ -184,17 +185,10 @@ def figure(soak: Soak) -> Any:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The soak's own options."""
     d = SoakSettings()
-    parser.add_argument("--hours", type=float, default=d.hours, help="simulated time, h")
-    parser.add_argument("--dt", type=float, default=d.dt, help="sampling period, s")
-    parser.add_argument("--counts", type=int, default=d.counts, help="encoder counts per turn")
-    parser.add_argument("--seed", type=int, default=d.seed, help="seed of the measurement noise")
-
-
-def _save(fig: Any, args: argparse.Namespace, stem: str) -> Path:
-    fmt = getattr(args, "format", "png")
-    path = Path(args.out) / f"{stem}.{fmt}"
-    fig.savefig(path, dpi=getattr(args, "dpi", 150))
-    return path
+    parser.add_argument("--hours", type=bounded(float, 0.0, 1000.0, above=True), default=d.hours, help="simulated time, h")
+    parser.add_argument("--dt", type=bounded(float, 0.0, 1.0, above=True), default=d.dt, help="sampling period, s")
+    parser.add_argument("--counts", type=bounded(int, 1, 2**31 - 1), default=d.counts, help="encoder counts per turn")
+    parser.add_argument("--seed", type=bounded(int, 0, 2**64 - 1), default=d.seed, help="seed of the measurement noise")
 
 
 def main(args: argparse.Namespace) -> list[Path]:
@@ -202,13 +196,8 @@ def main(args: argparse.Namespace) -> list[Path]:
     settings = SoakSettings(hours=args.hours, dt=args.dt, counts=args.counts, seed=args.seed)
     soak = run(settings)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     data = summary(soak)
-    path = out / "soak.json"
-    path.write_text(json.dumps(data, indent=2) + "\n")
-    paths = [path, _save(figure(soak), args, "soak")]
-    for p in paths:
-        print(p)
+    paths = [write_json(out / "soak.json", data), save(figure(soak), out, "soak", args)]
     diverged = data["paper_law_diverged_at_s"]
     print(
         f"{settings.hours:g} h: max chi^ {data['max_chi_hat']:.3g}, max |e| first hour {data['max_abs_error_first_hour']:.3g} rad, "

@@ -95,9 +95,12 @@ impl<R: Real> SimConfig<R> {
         }
     }
 
-    /// `Err(Diverged)` unless both entries of the plant state `x` are within the bound.
+    /// `Err(Diverged)` unless both entries of the plant state `x` are within the bound; a NaN is
+    /// `Err(NonFinite)` instead: no loop diverges to a NaN, a plant's acceleration gives it.
     pub(crate) fn check_plant(&self, x: &[R]) -> Result<(), Error> {
-        if x.iter().all(|v| v.abs() <= self.divergence_bound) {
+        if x.iter().any(|v| v.partial_cmp(&R::zero()).is_none()) {
+            Err(Error::NonFinite("plant state (a NaN from the plant's acceleration)"))
+        } else if x.iter().all(|v| v.abs() <= self.divergence_bound) {
             Ok(())
         } else {
             Err(Error::Diverged("plant state"))
