@@ -751,3 +751,32 @@ def test_issue_25_a_misspelt_option_gets_a_did_you_mean(capsys, argv, suggestion
         assert_usage_error(capsys, argv, "--out")
     else:
         assert_usage_error(capsys, argv, f"did you mean {suggestion}?")
+
+
+def test_e12_metrics_answers_ctrl_c_during_the_call():
+    """E12: metrics ignored Ctrl-C until the call ended (1.7-7.3 s on 3e7-5e7 samples). Here 1e7
+    samples (e and u broadcast, no memory of their own): the call is timed whole first, then
+    interrupted a quarter of the way in, and must stop long before its end."""
+    n = 10_000_000
+    t = np.arange(n) * 1e-3
+    e, u = np.broadcast_to(0.01, n), np.broadcast_to(1.0, n)
+    start = time.monotonic()
+    dsmc.metrics(t, e, u)
+    whole = time.monotonic() - start
+    if whole < 0.4:
+        pytest.skip(f"the whole call took {whole:.2f} s: too quick to interrupt a quarter in")
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, handler)
+    start = time.monotonic()
+    signal.setitimer(signal.ITIMER_REAL, whole / 4)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            dsmc.metrics(t, e, u)
+        late = time.monotonic() - start - whole / 4
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    assert late < whole / 4, f"stopped {late:.2f} s after the signal, the whole call takes {whole:.2f} s"

@@ -1,11 +1,12 @@
 //! Performance and chattering metrics of a finished run (the core's `metrics`).
 
-use dsmc_core::metrics::{Metrics, MetricsOptions};
+use dsmc_core::metrics::{Accumulator, Metrics, MetricsOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{optional_number, real_vector};
 use crate::errors::core_error;
+use crate::interrupt::Watch;
 
 /// The metrics of one run; integrals by the trapezoidal rule over the samples.
 #[pyclass(name = "Metrics", module = "dsmc", frozen, eq, get_all)]
@@ -149,5 +150,21 @@ pub fn metrics(
 ) -> PyResult<PyMetrics> {
     let (t, e, u) = (real_vector(t, "t")?, real_vector(e, "e")?, real_vector(u, "u")?);
     let options = options(after, band, cutoff_hz)?;
-    dsmc_core::metrics::metrics(&t, &e, &u, options).map(PyMetrics::from).map_err(core_error)
+    if t.len() != e.len() || t.len() != u.len() {
+        return Err(core_error(dsmc_core::Error::LengthMismatch));
+    }
+    // dsmc_core::metrics::metrics sample by sample, answering Ctrl-C about every 50 ms (5e7
+    // samples take seconds).
+    let mut acc = Accumulator::new(options).map_err(core_error)?;
+    let mut watch = Watch::signals();
+    for ((&t, &e), &u) in t.iter().zip(&e).zip(&u) {
+        acc.push(t, e, u).map_err(core_error)?;
+        if !watch.go_on() {
+            return Err(watch
+                .error
+                .take()
+                .unwrap_or_else(|| crate::errors::internal_error("metrics stopped")));
+        }
+    }
+    Ok(acc.finish().into())
 }
