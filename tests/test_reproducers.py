@@ -780,3 +780,45 @@ def test_e12_metrics_answers_ctrl_c_during_the_call():
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
     assert late < whole / 4, f"stopped {late:.2f} s after the signal, the whole call takes {whole:.2f} s"
+
+
+@pytest.mark.parametrize(
+    "settings, word",
+    [(dict(error_weight=1e200), "error_weight"), (dict(effort_weight=1e300, max_force=1e9), "effort_weight"),
+     (dict(max_force=1e200), "max_force"), (dict(dt=1.0), "dt"), (dict(fall_angle=10.0), "fall_angle"),
+     (dict(horizon=1e9, dt=1e-6), "horizon / dt")],
+)
+def test_e13_gym_settings_that_give_an_infinite_reward_are_refused(settings, word):
+    """E13: finite settings gave a reward of -inf."""
+    pytest.importorskip("gymnasium")
+    import dsmc.gym
+
+    with pytest.raises(dsmc.DsmcError, match=word):
+        dsmc.gym.PendulumTrackingEnv(**settings)
+
+
+def test_e13_the_largest_gym_settings_give_finite_rewards():
+    pytest.importorskip("gymnasium")
+    import dsmc.gym
+
+    env = dsmc.gym.PendulumTrackingEnv(error_weight=1e9, effort_weight=1e9, max_force=1e9, dt=0.1, fall_angle=1.5)
+    env.reset(seed=0)
+    for action in ([1.0], [-1.0], [1.0]):
+        _, reward, terminated, _, _ = env.step(np.array(action))
+        assert math.isfinite(reward)
+        if terminated:
+            break
+
+
+@pytest.mark.parametrize("action", [np.zeros(2), np.zeros((1, 1)), np.zeros(0), [0.1, 0.2]])
+def test_e13_a_gym_action_of_another_shape_is_refused(action):
+    """E13: a shape-(2,) action was accepted (its first entry used)."""
+    pytest.importorskip("gymnasium")
+    import dsmc.gym
+
+    env = dsmc.gym.PendulumTrackingEnv()
+    env.reset(seed=0)
+    with pytest.raises(dsmc.DsmcError, match="shape"):
+        env.step(action)
+    env.step(np.array([0.1]))
+    env.step(0.1)

@@ -58,12 +58,18 @@ class PendulumTrackingEnv(gymnasium.Env):
         x0_spread: float = 0.0,
         fall_angle: float = 1.2,
     ):
-        for name, value in [("dt", dt), ("horizon", horizon), ("max_force", max_force), ("fall_angle", fall_angle)]:
-            if not value > 0 or not math.isfinite(value):
-                raise DsmcError(f"{name} must be finite and > 0, got {value!r}")
+        # Ranges that keep the rewards finite (E13: error_weight = 1e200 gave -inf): until the step
+        # that falls |e| < fall_angle + 1 (the reference's amplitude) and |u| <= max_force, so
+        # |reward| <= (1e9 (pi/2 + 1)^2 + 1e9 1e18) 0.1; a step whose reward still is not finite raises.
+        for name, value, high in [("dt", dt, 0.1), ("horizon", horizon, 1e9), ("max_force", max_force, 1e9),
+                                  ("fall_angle", fall_angle, math.pi / 2)]:
+            if not (value > 0 and value <= high):
+                raise DsmcError(f"{name} must be in (0, {high:g}], got {value!r}")
         for name, value in [("error_weight", error_weight), ("effort_weight", effort_weight), ("x0_spread", x0_spread)]:
-            if not value >= 0 or not math.isfinite(value):
-                raise DsmcError(f"{name} must be finite and >= 0, got {value!r}")
+            if not (value >= 0 and value <= 1e9):
+                raise DsmcError(f"{name} must be in [0, 1e9], got {value!r}")
+        if horizon / dt > 1e12:
+            raise DsmcError(f"horizon / dt must be at most 1e12 steps, got {horizon / dt:g}")
         self.plant = InvertedPendulum.paper()
         self.reference = Sine.paper()
         self.dt, self.max_force, self.fall_angle = dt, max_force, fall_angle
@@ -93,7 +99,10 @@ class PendulumTrackingEnv(gymnasium.Env):
         return self._observe()
 
     def step(self, action):
-        raw = float(np.asarray(action, dtype=float).reshape(-1)[0])
+        values = np.asarray(action, dtype=float)
+        if values.shape not in ((), (1,)):
+            raise DsmcError(f"action must have shape (1,) (the action space's), not {values.shape}")
+        raw = float(values.reshape(-1)[0])
         if not math.isfinite(raw):
             # Clipping would turn an infinite action into full force without a word.
             raise DsmcError(f"action must be finite, not {raw}: the force u = max_force * action")
@@ -104,6 +113,8 @@ class PendulumTrackingEnv(gymnasium.Env):
         obs, info = self._observe()
         e = obs[0] - obs[2]
         reward = -(self.error_weight * e * e + self.effort_weight * self._u * self._u) * self.dt
+        if not math.isfinite(reward):  # the bounds above prevent it; the state cannot reach here unbounded
+            raise DsmcError(f"the reward of the step at t = {self._t:g} s is not finite (the state: {self._x.tolist()})")
         terminated = bool(abs(self._x[0]) > self.fall_angle)
         truncated = self._k >= self.steps
         return obs, float(reward), terminated, truncated, info
