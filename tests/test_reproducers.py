@@ -822,3 +822,14 @@ def test_e13_a_gym_action_of_another_shape_is_refused(action):
         env.step(action)
     env.step(np.array([0.1]))
     env.step(0.1)
+
+
+@pytest.mark.parametrize("u", [sys.float_info.max, -sys.float_info.max, 1.0000001e9, 1e300])
+def test_e14_start_from_refuses_an_output_past_u0s_range(u):
+    """E14: start_from accepted the largest double, and every step then failed with OVERFLOW."""
+    controller = dsmc.Controller()
+    with pytest.raises(dsmc.DsmcError, match=r"u must be in \[-1e9, 1e9\]|u .*\[-1e9, 1e9\]"):
+        controller.start_from(u)
+    assert controller == dsmc.Controller()
+    controller.start_from(1e9)
+    assert math.isfinite(controller.step(0.0, (0.2, 0.0), 0.2, PENDULUM, DT).u)

@@ -88,9 +88,10 @@ impl<R: Real> Controller<R> {
 
     /// A bumpless start from the actuator's present output `u`: the initial state with u in place
     /// of u0, and the next step fits the terminal function (so that s = sigma = 0 there and u goes
-    /// on from `u`). Errors, leaving the controller as it was: `u` not finite, or past the output limit.
+    /// on from `u`). Errors, leaving the controller as it was: `u` not finite, outside u0's range
+    /// [-1e9, 1e9], or past the output limit.
     pub fn start_from(&mut self, u: R) -> Result<(), Error> {
-        self.state = self.config.started_from(u)?;
+        self.state = self.config.bumpless_start(u)?;
         self.fit = None;
         Ok(())
     }

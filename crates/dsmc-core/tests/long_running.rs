@@ -208,6 +208,32 @@ fn a_gain_change_while_running_is_bumpless() {
     assert!((x[0] - reference.at(6.0).r).abs() < 5e-3, "still tracks");
 }
 
+/// E14 (issue 24): `start_from` accepted the largest double (FLT_MAX in f32), after which every
+/// step failed with an overflow; now u has u0's range, [-1e9, 1e9], and the edges step.
+#[test]
+fn start_from_refuses_an_output_past_u0s_range() {
+    let range = Error::OutOfRange { name: "u", range: "[-1e9, 1e9], as u0: outside it b u could overflow" };
+    let mut c = Controller::new(Config::<f64>::paper(1.0)).unwrap();
+    let before = c;
+    for u in [f64::MAX, -f64::MAX, 1.000_000_1e9, -1e10, 1e300] {
+        assert_eq!(c.start_from(u), Err(range), "{u}");
+    }
+    assert_eq!(c, before);
+    let mut f = Controller::new(Config::<f32>::paper(1.0)).unwrap();
+    assert_eq!(f.start_from(f32::MAX), Err(range));
+    let model = InvertedPendulum::paper().model(0.0, 0.2, 0.0);
+    let m = Measurement { x1: 0.2, x2: 0.0, acceleration: None };
+    for u in [1e9, -1e9] {
+        c.start_from(u).unwrap();
+        let out = c.step(&m, &0.2.at(0.0), &model, 1e-3).unwrap();
+        assert!(out.u.is_finite() && (out.u - u).abs() <= 1e-3 * out.u_dot.abs() + 1.0, "{u}: {}", out.u);
+    }
+    let model32 = InvertedPendulum::<f32>::paper().model(0.0, 0.2, 0.0);
+    let m32 = Measurement { x1: 0.2f32, x2: 0.0, acceleration: None };
+    f.start_from(1e9).unwrap();
+    assert!(f.step(&m32, &0.2f32.at(0.0), &model32, 1e-3).unwrap().u.is_finite());
+}
+
 #[test]
 fn start_from_takes_over_the_actuator_without_a_bump() {
     let mut c = Controller::new(Config::<f64>::paper(1.0)).unwrap();

@@ -179,6 +179,20 @@ impl<R: Real> Config<R> {
         Ok(State { u, ..self.initial_state() })
     }
 
+    /// The state of a bumpless start from the actuator's `u` ([`crate::Controller::start_from`]):
+    /// as [`Config::started_from`], with u also in u0's range [-1e9, 1e9] (E14: past it b u
+    /// overflows, and every step after a start from f64::MAX failed). Cost: a few comparisons.
+    pub(crate) fn bumpless_start(&self, u: R) -> Result<State<R>, Error> {
+        finite(u, "u")?;
+        if to_f64(u.abs()) > validation::GAIN_MAX {
+            return Err(Error::OutOfRange {
+                name: "u",
+                range: "[-1e9, 1e9], as u0: outside it b u could overflow",
+            });
+        }
+        self.started_from(u)
+    }
+
     /// `state` if a controller of this configuration can be in it (a saved state restored): u
     /// finite and within the output limit, int(s) finite, chi^ >= 0 and on its bound (or the fixed
     /// chi). Cost: a few comparisons.

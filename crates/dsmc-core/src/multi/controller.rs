@@ -121,7 +121,7 @@ impl<R: Real, const N: usize> MultiController<R, N> {
     pub fn start_from(&mut self, u: [R; N]) -> Result<(), Error> {
         let mut states = self.states;
         for i in 0..N {
-            states[i] = self.config.channels[i].started_from(u[i])?;
+            states[i] = self.config.channels[i].bumpless_start(u[i])?;
         }
         self.states = states;
         self.fit = None;
