@@ -275,11 +275,10 @@ def test_d7_a_cutoff_above_nyquist_is_refused(cutoff_hz):
         dsmc.metrics(t, e, u, cutoff_hz=cutoff_hz)
 
 
-def test_d7_a_cutoff_above_nyquist_is_a_failed_run_of_a_sweep():
-    """A sweep records each run's error in place of its metrics (it goes on with the others)."""
-    result = dsmc.sweep([dsmc.Controller()], [PENDULUM], SINE, X0, horizon=0.1, dt=DT, cutoff_hz=1e308)
-    assert "cutoff_hz" in result.errors[0][0]
-    assert not np.asarray(result.completed).any()
+def test_d7_a_cutoff_above_nyquist_is_refused_by_a_sweep_before_any_run():
+    """Once recorded as every run's error (each run failed alike); since E16 refused up front."""
+    with pytest.raises(dsmc.DsmcError, match="cutoff_hz"):
+        dsmc.sweep([dsmc.Controller()], [PENDULUM], SINE, X0, horizon=0.1, dt=DT, cutoff_hz=1e308)
 
 
 def test_d7_huge_errors_give_finite_metrics_or_an_error():
@@ -833,3 +832,29 @@ def test_e14_start_from_refuses_an_output_past_u0s_range(u):
     assert controller == dsmc.Controller()
     controller.start_from(1e9)
     assert math.isfinite(controller.step(0.0, (0.2, 0.0), 0.2, PENDULUM, DT).u)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [(dict(x0=[math.nan, 0.0]), "x0 is not finite"), (dict(x0=[0.0, math.inf]), "x0 is not finite"),
+     (dict(cutoff_hz=1e308), "cutoff_hz"), (dict(cutoff_hz=500.0), "cutoff_hz"),
+     (dict(estimator="other dt"), "designed for dt = 0.01")],
+)
+@pytest.mark.parametrize("how", ["sweep", "tune"])
+def test_e16_settings_that_fail_every_run_are_refused_up_front(change, message, how):
+    """E16: a NaN x0, cutoff_hz=1e308 or an estimator designed for another dt made every run
+    fail; tune then reported a misleading calibration error."""
+    settings = dict(x0=X0, horizon=0.05, dt=DT)
+    settings.update(change)
+    if settings.get("estimator") == "other dt":
+        settings.update(estimator=dsmc.FilteredDifference(20.0, 1e-2), mode="sampled")
+    x0 = settings.pop("x0")
+    if how == "tune":
+        pytest.importorskip("cma")
+        call = lambda: dsmc.tune("paper", [PENDULUM], SINE, x0, budget=2, **settings)  # noqa: E731
+    else:
+        call = lambda: dsmc.sweep([dsmc.Controller()], [PENDULUM, SlowPlant()], SINE, x0, **settings)  # noqa: E731
+    start = time.monotonic()
+    with pytest.raises(dsmc.DsmcError, match=message):
+        call()
+    assert time.monotonic() - start < 5.0

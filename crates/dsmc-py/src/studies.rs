@@ -241,7 +241,7 @@ pub fn sweep_local<'py>(
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, None, noise, estimator, warmup)?;
     let (config, sensors) = (args.config, args.sensors);
     let options = options(after, band, cutoff_hz)?;
-    Accumulator::new(options).map_err(core_error)?;
+    check_up_front(x0, &config, &sensors, options)?;
     let threads = count(threads, "threads", 1..=MAX_THREADS)?;
 
     let tasks: Vec<(usize, usize)> =
@@ -376,6 +376,34 @@ pub fn sweep_local<'py>(
         .map(|o| o.unwrap_or(Outcome { metrics: Err("not run".to_owned()), final_chi_hat: f64::NAN }))
         .collect();
     results(py, &outcomes, laws.len(), plants.len())
+}
+
+/// What would make every run fail, refused before any (E16: each run failed instead, and tune
+/// then reported a misleading calibration error): a non-finite x0, metrics options that the run's
+/// samples cannot meet (a cutoff_hz past the Nyquist frequency of dt: two samples dt apart are
+/// pushed to a fresh accumulator, so the check is the one every run makes), and a filtered
+/// difference designed for another dt.
+fn check_up_front(
+    x0: [f64; 2],
+    config: &SimConfig<f64>,
+    sensors: &Sensors,
+    options: MetricsOptions<f64>,
+) -> PyResult<()> {
+    if !x0.iter().all(|v| v.is_finite()) {
+        return Err(core_error(dsmc_core::Error::NonFinite("x0")));
+    }
+    let mut acc = Accumulator::new(options).map_err(core_error)?;
+    acc.push(0.0, 0.0, 0.0).and_then(|()| acc.push(config.dt, 0.0, 0.0)).map_err(core_error)?;
+    if let Some((dsmc_core::Estimator::FilteredDifference(f), _)) = &sensors.estimator
+        && f.dt() != config.dt
+    {
+        return Err(value_error(format!(
+            "estimator: the filtered difference was designed for dt = {}, the runs sample every dt = {}",
+            f.dt(),
+            config.dt
+        )));
+    }
+    Ok(())
 }
 
 /// Each item of the sequence `obj` converted by `convert(item, "argument[k]")`; a list or tuple
