@@ -130,6 +130,28 @@ static void check_names(void) {
         "the message of a valid config: \"%s\"", ok);
 }
 
+/* Issue 24's C cases: E1 (an order that would wrap on a 32-bit target), E14 (start_from at FLT_MAX),
+ * E15 (the documented f32 lower bounds written as float literals). */
+static void check_issue_24(void) {
+  dsmc_config_f32 config;
+  dsmc_controller_f32 c;
+  dsmc_estimator_f32 e;
+  dsmc_config_paper_f32(1.0f, &config);
+  config.kp = 1e-9f;
+  config.phi = 1e-9f;
+  config.terminal_time = 1e-6f;
+  CHECK(dsmc_init_f32(&c, &config) == DSMC_STATUS_OK, "E15: kp = phi = 1e-9f, T = 1e-6f accepted");
+  CHECK(dsmc_differentiator_init_f32(&e, 2, 0, 1e-9f) == DSMC_STATUS_OK, "E15: lipschitz = 1e-9f accepted");
+  CHECK(dsmc_differentiator_init_f32(&e, 0xFFFFFFFFu, 1, 1.0f) == DSMC_STATUS_OUT_OF_RANGE &&
+            dsmc_observer_init_f32(&e, 2, 0xFFFFFFFFu, 1.0f) == DSMC_STATUS_OUT_OF_RANGE,
+        "E1: orders that would wrap refused");
+  dsmc_config_paper_f32(1.0f, &config);
+  dsmc_init_f32(&c, &config);
+  CHECK(dsmc_start_from_f32(&c, 3.402823466e38f) == DSMC_STATUS_OUT_OF_RANGE &&
+            dsmc_start_from_f32(&c, 1e9f) == DSMC_STATUS_OK,
+        "E14: start_from at FLT_MAX refused, at 1e9 accepted");
+}
+
 int main(void) {
   _Static_assert(sizeof(dsmc_controller_f32) == 140 && _Alignof(dsmc_controller_f32) == 4, "f32 layout");
   _Static_assert(sizeof(dsmc_controller_f64) == 280 && _Alignof(dsmc_controller_f64) == 8, "f64 layout");
@@ -141,6 +163,7 @@ int main(void) {
   check_bad_input_f32();
   check_api_f64();
   check_api_f32();
+  check_issue_24();
   printf("host: %u passed, %u failed\n", checks_passed, checks_failed);
   if (checks_failed == 0) printf("host C test: PASS\n");
   return checks_failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;

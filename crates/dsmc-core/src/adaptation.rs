@@ -3,7 +3,7 @@
 
 use crate::Real;
 use crate::error::Error;
-use crate::real::to_f64;
+use crate::real::to_checked_f64;
 
 /// How the gain of the switching term is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,7 +106,7 @@ impl<R: Real> DriftGuard<R> {
 
     /// Checks delta >= 0, rho >= 0 and max >= chi^(0) (max > 0), each at most 1e9.
     pub fn validate(&self, chi_hat0: R) -> Result<(), Error> {
-        crate::config::validate_guard(&self.map(to_f64), to_f64(chi_hat0))
+        crate::config::validate_guard(&self.map(to_checked_f64), to_checked_f64(chi_hat0))
     }
 
     /// chi^' at sigma and chi^: psi |sigma| outside the dead zone, minus the leakage, and held at 0

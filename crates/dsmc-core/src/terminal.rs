@@ -79,7 +79,7 @@ impl<R: Real> TerminalFunction<R> {
         if !crate::real::all_finite(c) {
             return Err(crate::Error::NonFinite("terminal function coefficients"));
         }
-        crate::config::check_terminal_time(crate::real::to_f64(terminal_time))?;
+        crate::config::check_terminal_time(crate::real::to_checked_f64(terminal_time))?;
         let [c0, c1, c2, c3, c4, c5] = c;
         let fitted = Self::new(c0, c1, c2 * lit(2.0), terminal_time);
         if fitted.c[3..] != [c3, c4, c5] {

@@ -427,3 +427,54 @@ fn the_recommended_guard_checks_its_sizes_by_name() {
     assert_eq!(sized(0.0, 0.0, 4.2).unwrap_err(), Error::NotPositive("d_max or d_rate_max"));
     assert!(sized(0.0, 1.6, 4.2).is_ok());
 }
+
+/// E15 (issue 24): in f32 the documented lower bounds written as float literals (`kp = 1e-9f`,
+/// `phi = 1e-9f`, `terminal_time = 1e-6f`, `lipschitz = 1e-9f`) were refused as out of range: the
+/// f32 nearest 1e-9 (or 1e-6) lies below it. The range checks now compare in f32 at those edges:
+/// the edge literals pass, the next f32 below them does not, and f64 is unchanged.
+#[test]
+fn f32_lower_bounds_written_as_literals_are_accepted() {
+    use dsmc_core::baselines::{Smc, SmcGains};
+    use dsmc_core::{Differentiator, Gains, Observer, TerminalFunction};
+
+    type Change = dyn Fn(&mut Config<f32>, f32);
+    fn below(x: f32) -> f32 {
+        f32::from_bits(x.to_bits() - 1)
+    }
+    assert!((1e-9f32 as f64) < 1e-9 && (1e-6f32 as f64) < 1e-6, "the premise: both literals lie below");
+    let edge = |change: &Change, x: f32| {
+        let mut c = Config::<f32>::paper(1.0);
+        change(&mut c, x);
+        (Controller::new(c).is_ok(), Controller::<f32>::const_new(c).is_ok())
+    };
+    let gain_fields: [&Change; 7] = [
+        &|c, x| c.gains.kp = x,
+        &|c, x| c.gains.ki = x,
+        &|c, x| c.gains.kd = x,
+        &|c, x| c.gains.g1 = x,
+        &|c, x| c.gains.g2 = x,
+        &|c, x| c.switching = Switching::Saturation { phi: x },
+        &|c, x| c.output_limit = Some(x.max(c.u0.abs())),
+    ];
+    for (k, change) in gain_fields.iter().enumerate() {
+        assert_eq!(edge(change, 1e-9f32), (true, true), "field {k} at 1e-9f");
+        if k < 6 {
+            assert_eq!(edge(change, below(1e-9f32)), (false, false), "field {k} below 1e-9f");
+        }
+    }
+    assert_eq!(edge(&|c, x| c.terminal_time = x, 1e-6f32), (true, true));
+    assert_eq!(edge(&|c, x| c.terminal_time = x, below(1e-6f32)), (false, false));
+    let fit = TerminalFunction::<f32>::new(0.1, 0.0, 0.0, 1e-6f32);
+    assert!(TerminalFunction::from_coefficients(fit.coefficients(), 1e-6f32).is_ok());
+    assert!(Differentiator::<f32>::new(2, 1e-9f32).is_ok());
+    assert!(Observer::<f32>::new(2, 1e-9f32).is_ok());
+    assert!(Differentiator::<f32>::new(2, below(1e-9f32)).is_err());
+    let smc = SmcGains { c: 1e-9f32, k: 1e-9f32, switching: Switching::Saturation { phi: 1e-9f32 } };
+    assert!(Smc::new(smc, Some(1e-9f32)).is_ok());
+    assert!(Gains { kp: 1e-9f32, ..Gains::<f32>::paper() }.validate().is_ok());
+    // f64 keeps its exact bounds: the f32 literal's value, widened, is below them.
+    let mut c = Config::<f64>::paper(1.0);
+    c.gains.kp = 1e-9f32 as f64;
+    assert!(Controller::new(c).is_err());
+    assert!(Differentiator::<f64>::new(2, 1e-9f32 as f64).is_err());
+}

@@ -182,5 +182,5 @@ fn output<R: Real>(u: R, err: &Errors<R>, s: R, gain: R, saturated: bool, m: &Me
 /// Checks a baseline's gain: finite, > 0 and within the range every setting has (see
 /// [`crate::Config::validate`]).
 fn gain<R: Real>(x: R, name: &'static str) -> Result<(), Error> {
-    crate::config::check_gain(crate::real::to_f64(x), name)
+    crate::config::check_gain(crate::real::to_checked_f64(x), name)
 }

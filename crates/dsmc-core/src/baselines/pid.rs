@@ -26,8 +26,8 @@ impl<R: Real> PidGains<R> {
     /// Checks kp in [1e-9, 1e9], ki and kd in [0, 1e9].
     pub fn validate(&self) -> Result<(), Error> {
         gain(self.kp, "kp")?;
-        crate::config::check_setting(crate::real::to_f64(self.ki), "ki")?;
-        crate::config::check_setting(crate::real::to_f64(self.kd), "kd")
+        crate::config::check_setting(crate::real::to_checked_f64(self.ki), "ki")?;
+        crate::config::check_setting(crate::real::to_checked_f64(self.kd), "kd")
     }
 }
 

@@ -13,7 +13,7 @@
 //! ```
 //!
 //! Validation is [`super::validation`]'s, the one implementation the generic [`Config::validate`]
-//! runs too, on the same values converted exactly to f64.
+//! runs too, on the same values converted to f64 as [`validation::widen_f32`] says.
 
 use super::validation;
 use crate::adaptation::DriftGuard;
@@ -21,7 +21,7 @@ use crate::error::Error;
 use crate::{Adaptation, Config, Controller, Gains, State, Switching};
 
 macro_rules! const_api {
-    ($r:ident, $sqrt_eps:expr) => {
+    ($r:ident, $sqrt_eps:expr, $widen:path) => {
         impl Gains<$r> {
             /// [`Gains::paper`] as a constant.
             pub const PAPER: Self =
@@ -29,14 +29,14 @@ macro_rules! const_api {
 
             const fn widened(self) -> Gains<f64> {
                 Gains {
-                    kp: self.kp as f64,
-                    ki: self.ki as f64,
-                    kd: self.kd as f64,
-                    g1: self.g1 as f64,
-                    g2: self.g2 as f64,
-                    gamma: self.gamma as f64,
-                    kappa: self.kappa as f64,
-                    eta: self.eta as f64,
+                    kp: $widen(self.kp),
+                    ki: $widen(self.ki),
+                    kd: $widen(self.kd),
+                    g1: $widen(self.g1),
+                    g2: $widen(self.g2),
+                    gamma: $widen(self.gamma),
+                    kappa: $widen(self.kappa),
+                    eta: $widen(self.eta),
                 }
             }
         }
@@ -83,30 +83,30 @@ macro_rules! const_api {
                     gains: self.gains.widened(),
                     switching: match self.switching {
                         Switching::Sign => Switching::Sign,
-                        Switching::Saturation { phi } => Switching::Saturation { phi: phi as f64 },
+                        Switching::Saturation { phi } => Switching::Saturation { phi: $widen(phi) },
                     },
                     adaptation: match self.adaptation {
-                        Adaptation::Fixed { chi } => Adaptation::Fixed { chi: chi as f64 },
+                        Adaptation::Fixed { chi } => Adaptation::Fixed { chi: $widen(chi) },
                         Adaptation::Adaptive { psi, chi_hat0, guard } => Adaptation::Adaptive {
-                            psi: psi as f64,
-                            chi_hat0: chi_hat0 as f64,
+                            psi: $widen(psi),
+                            chi_hat0: $widen(chi_hat0),
                             guard: DriftGuard {
-                                dead_zone: guard.dead_zone as f64,
-                                leakage: guard.leakage as f64,
+                                dead_zone: $widen(guard.dead_zone),
+                                leakage: $widen(guard.leakage),
                                 max: match guard.max {
-                                    Some(max) => Some(max as f64),
+                                    Some(max) => Some($widen(max)),
                                     None => None,
                                 },
                             },
                         },
                     },
-                    terminal_time: self.terminal_time as f64,
-                    u0: self.u0 as f64,
+                    terminal_time: $widen(self.terminal_time),
+                    u0: $widen(self.u0),
                     output_limit: match self.output_limit {
-                        Some(limit) => Some(limit as f64),
+                        Some(limit) => Some($widen(limit)),
                         None => None,
                     },
-                    min_input_gain: self.min_input_gain as f64,
+                    min_input_gain: $widen(self.min_input_gain),
                 }
             }
         }
@@ -127,5 +127,5 @@ macro_rules! const_api {
     };
 }
 
-const_api!(f32, 3.452_669_8e-4);
-const_api!(f64, 1.490_116_119_384_765_6e-8);
+const_api!(f32, 3.452_669_8e-4, validation::widen_f32);
+const_api!(f64, 1.490_116_119_384_765_6e-8, validation::widen_f64);

@@ -9,12 +9,12 @@ pub use design::{Poles, Scales, SigmaPoles};
 
 pub(crate) use validation::{
     gain as check_gain, guard as validate_guard, setting as check_setting,
-    terminal_time as check_terminal_time,
+    terminal_time as check_terminal_time, widen_f32,
 };
 
 use crate::adaptation::DriftGuard;
 use crate::error::{Error, finite};
-use crate::real::{all_finite, lit, to_f64};
+use crate::real::{all_finite, lit, to_checked_f64, to_f64};
 use crate::{Adaptation, Output, Real, State, Switching};
 
 /// Gains of the sliding surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13).
@@ -63,7 +63,7 @@ impl<R: Real> Gains<R> {
     /// Checks every bound documented on the fields, and the range [1e-9, 1e9] of each gain
     /// (gamma and kappa: 0 to 1e9) in which every step can be computed.
     pub fn validate(&self) -> Result<(), Error> {
-        validation::gains(&self.map(to_f64))
+        validation::gains(&self.map(to_checked_f64))
     }
 
     /// The same gains in another precision (`gains.map(|x| x as f32)`) or scale.
@@ -144,7 +144,7 @@ impl<R: Real> Config<R> {
     /// (gamma, kappa, chi, chi^(0), the drift guard) 0 to 1e9, |u0| <= 1e9, T in [1e-6, 1e6] s,
     /// min_input_gain in (0, 1e9].
     pub fn validate(&self) -> Result<(), Error> {
-        validation::config(&self.map(to_f64))
+        validation::config(&self.map(to_checked_f64))
     }
 
     /// The same configuration in another precision (`config.map(|x| x as f32)`).

@@ -1,6 +1,6 @@
 //! The one implementation of the configuration's bounds: `const` functions over f64, so that
-//! [`Config::validate`] (any precision, converted exactly to f64) and the compile-time constructors
-//! of [`super::const_api`] check exactly the same thing.
+//! [`Config::validate`] (any precision, converted to f64 by [`widen_f32`] or [`widen_f64`]) and the
+//! compile-time constructors of [`super::const_api`] check exactly the same thing.
 //!
 //! Beyond finiteness and sign, every setting has a range: a setting of 1e-320 or 1e200 is finite,
 //! but the law divides by kd g2 and by T^5, and products of settings reach u', so such a
@@ -16,6 +16,8 @@ use crate::{Adaptation, Config, Gains, Switching};
 
 /// Bounds of a strictly positive gain or setting.
 pub(crate) const GAIN_MIN: f64 = 1e-9;
+/// Lower bound of the terminal time T, s.
+pub(crate) const TERMINAL_TIME_MIN: f64 = 1e-6;
 /// Upper bound of every gain and setting.
 pub(crate) const GAIN_MAX: f64 = 1e9;
 const GAIN_RANGE: &str =
@@ -24,6 +26,30 @@ const SETTING_RANGE: &str =
     "[0, 1e9]: outside it some step would overflow (the law divides by kd g2 and by powers of T)";
 const TERMINAL_TIME_RANGE: &str =
     "[1e-6, 1e6] s: outside it some step would overflow (the law divides by kd g2 and by powers of T)";
+
+/// The lower edges of the ranges, as written in the docs: f32 has neither (1e-9f32 and 1e-6f32 are
+/// the f32 numbers nearest them, a little below each).
+const LOWER_EDGES: [f64; 2] = [GAIN_MIN, TERMINAL_TIME_MIN];
+
+/// An f32 setting as the range checks read it: exactly, except that the f32 nearest a lower edge
+/// (1e-9, 1e-6) reads as the edge itself, so that a bound written as the float literal `1e-9f`
+/// passes `>= 1e-9` as documented (E15: it was refused as out of range). The checks then compare
+/// in f32 at those edges: no f32 lies between 1e-9f32 and 1e-9.
+pub(crate) const fn widen_f32(x: f32) -> f64 {
+    let mut k = 0;
+    while k < LOWER_EDGES.len() {
+        if x == LOWER_EDGES[k] as f32 {
+            return LOWER_EDGES[k];
+        }
+        k += 1;
+    }
+    x as f64
+}
+
+/// An f64 setting as the range checks read it: itself.
+pub(crate) const fn widen_f64(x: f64) -> f64 {
+    x
+}
 
 /// `?` for `const fn`.
 macro_rules! check {
@@ -95,7 +121,7 @@ pub(crate) const fn terminal_time(t: f64) -> Result<(), Error> {
     if t <= 0.0 {
         return Err(Error::NotPositive("terminal_time"));
     }
-    if t < 1e-6 || t > 1e6 {
+    if t < TERMINAL_TIME_MIN || t > 1e6 {
         return Err(Error::OutOfRange { name: "terminal_time", range: TERMINAL_TIME_RANGE });
     }
     Ok(())

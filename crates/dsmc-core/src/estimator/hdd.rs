@@ -91,7 +91,7 @@ impl<R: Real> Hdd<R> {
                 range: "1 ..= 7 with the filtering order (from 2 for the observer)",
             });
         }
-        let l = crate::real::to_f64(lipschitz);
+        let l = crate::real::to_checked_f64(lipschitz);
         if !l.is_finite() {
             return Err(Error::NonFinite("lipschitz"));
         }

@@ -107,6 +107,18 @@ pub(crate) fn to_f64<R: Real>(x: R) -> f64 {
     nalgebra::try_convert::<R, f64>(x).unwrap_or(f64::NAN)
 }
 
+/// `x` as an f64 for the range checks: in f32 through `widen_f32` (the f32 nearest a lower edge,
+/// 1e-9 or 1e-6, reads as the edge), exactly in f64. Cost: two comparisons.
+#[inline(always)]
+pub(crate) fn to_checked_f64<R: Real>(x: R) -> f64 {
+    match nalgebra::try_convert::<R, f32>(x) {
+        Some(narrow) if core::mem::size_of::<R>() == core::mem::size_of::<f32>() => {
+            crate::config::widen_f32(narrow)
+        }
+        _ => to_f64(x),
+    }
+}
+
 /// The sign function with sgn(0) = 0, as used in eq. (13): `signum` would give 1 at 0 and
 /// kick the switching term at t = 0, where the paper has sigma(0) = 0.
 #[inline(always)]
