@@ -152,6 +152,44 @@ static void check_issue_24(void) {
         "E14: start_from at FLT_MAX refused, at 1e9 accepted");
 }
 
+/* E18: two inits with the same arguments, into memory filled with 0x00 and with 0xFF, leave the
+ * same bytes (no byte of the struct is left as it was: padding included). */
+#define SAME_BYTES(type, init)                                                                   \
+  do {                                                                                           \
+    type a_, b_;                                                                                 \
+    memset(&a_, 0x00, sizeof a_);                                                                \
+    memset(&b_, 0xFF, sizeof b_);                                                                \
+    init(&a_);                                                                                   \
+    init(&b_);                                                                                   \
+    CHECK(memcmp(&a_, &b_, sizeof a_) == 0, "E18: two inits of %s by %s differ", #type, #init); \
+  } while (0)
+static void paper_f32(dsmc_controller_f32 *c) {
+  dsmc_config_f32 k;
+  dsmc_config_paper_f32(1.0f, &k);
+  dsmc_init_f32(c, &k);
+}
+static void paper_f64(dsmc_controller_f64 *c) {
+  dsmc_config_f64 k;
+  dsmc_config_paper_f64(1.0, &k);
+  dsmc_init_f64(c, &k);
+}
+static void differentiator_f32(dsmc_estimator_f32 *e) { dsmc_differentiator_init_f32(e, 2, 1, 5.0f); }
+static void differentiator_f64(dsmc_estimator_f64 *e) { dsmc_differentiator_init_f64(e, 2, 1, 5.0); }
+static void observer_f32(dsmc_estimator_f32 *e) { dsmc_observer_init_f32(e, 2, 0, 5.0f); }
+static void observer_f64(dsmc_estimator_f64 *e) { dsmc_observer_init_f64(e, 2, 0, 5.0); }
+static void difference_f32(dsmc_estimator_f32 *e) { dsmc_filtered_difference_init_f32(e, 20.0f, 1e-3f); }
+static void difference_f64(dsmc_estimator_f64 *e) { dsmc_filtered_difference_init_f64(e, 20.0, 1e-3); }
+static void check_init_bytes(void) {
+  SAME_BYTES(dsmc_controller_f32, paper_f32);
+  SAME_BYTES(dsmc_controller_f64, paper_f64);
+  SAME_BYTES(dsmc_estimator_f32, differentiator_f32);
+  SAME_BYTES(dsmc_estimator_f64, differentiator_f64);
+  SAME_BYTES(dsmc_estimator_f32, observer_f32);
+  SAME_BYTES(dsmc_estimator_f64, observer_f64);
+  SAME_BYTES(dsmc_estimator_f32, difference_f32);
+  SAME_BYTES(dsmc_estimator_f64, difference_f64);
+}
+
 int main(void) {
   _Static_assert(sizeof(dsmc_controller_f32) == 140 && _Alignof(dsmc_controller_f32) == 4, "f32 layout");
   _Static_assert(sizeof(dsmc_controller_f64) == 280 && _Alignof(dsmc_controller_f64) == 8, "f64 layout");
@@ -164,6 +202,7 @@ int main(void) {
   check_api_f64();
   check_api_f32();
   check_issue_24();
+  check_init_bytes();
   printf("host: %u passed, %u failed\n", checks_passed, checks_failed);
   if (checks_failed == 0) printf("host C test: PASS\n");
   return checks_failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;

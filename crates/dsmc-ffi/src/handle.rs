@@ -258,17 +258,22 @@ pub(crate) unsafe fn init<S: Slot>(p: *mut S, name: &'static str) -> Result<Init
 }
 
 impl<S: Slot> Init<S> {
-    /// Writes `value` into the storage, then the tag (and zeroes the padding word, if any).
+    /// Zeroes the whole struct, writes `value` into the storage, then the tag: every byte that is
+    /// not part of the value (the padding word, the storage past the value) is 0, so that two
+    /// inits with the same arguments leave the same bytes (E18: byte comparisons and checksums of
+    /// the struct read uninitialised stack bytes before). Rust gives the padding inside a value no
+    /// value of its own; the volatile store copies the value whole, where a plain one let the
+    /// compiler leave 2 bytes of the f64 filtered difference (a `None`'s payload) as they were on
+    /// the stack. examples/c/host.c compares the bytes of two inits of every struct.
     #[inline(always)]
     pub(crate) fn set(self, value: S::Value) {
-        // SAFETY: `init`'s contract: p is non-null, aligned and writable for the call; the storage
-        // lies inside *p, aligned for the value (the assertions of `slot!`). The value is written
-        // before the tag, so the tag never stands in front of anything but a valid value.
+        // SAFETY: `init`'s contract: p is non-null, aligned and writable for the call, for
+        // size_of::<S>() bytes; the storage lies inside *p, aligned for the value (the assertions
+        // of `slot!`). The value is written before the tag, so the tag never stands in front of
+        // anything but a valid value (the zeroed tag is no slot's).
         unsafe {
-            storage(self.p).write(value);
-            if S::STORAGE == 8 {
-                self.p.cast::<u32>().wrapping_add(1).write(0);
-            }
+            self.p.cast::<u8>().write_bytes(0, core::mem::size_of::<S>());
+            storage(self.p).write_volatile(value);
             self.p.cast::<u32>().write(S::TAG);
         }
     }
