@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The C examples, end to end (docs/c.md):
-#   1. the committed header is what cbindgen generates (crates/dsmc-ffi/tests/header.rs);
+#   1. the committed header is what cbindgen generates (crates/dsmc-ffi/tests/header.rs), and it
+#      compiles under each C and C++ standard it supports (examples/c/standards.c);
 #   2. the reference tables from dsmc-core's own Rust run (crates/dsmc-ffi/examples/c_reference.rs);
 #   3. the host C test: libdsmc_ffi.a for the host, host.c built by gcc and run (the paper's loop
 #      against Rust's f64 run, bad input from C);
@@ -26,6 +27,7 @@ command -v arm-none-eabi-gcc >/dev/null || missing+=(gcc-arm-none-eabi)
 [[ -e /usr/lib/arm-none-eabi/newlib/thumb/v7e-m+fp/hard/librdimon.a ]] || missing+=(libnewlib-arm-none-eabi)
 command -v qemu-system-arm >/dev/null || missing+=(qemu-system-arm)
 command -v gcc >/dev/null || missing+=(gcc)
+command -v g++ >/dev/null || missing+=(g++)
 if ((${#missing[@]})); then
   echo "installing ${missing[*]}"
   apt-get update -qq
@@ -37,6 +39,15 @@ qemu-system-arm --version | head -1
 
 step "header: include/dsmc.h is what cbindgen generates"
 cargo test -q --locked -p dsmc-ffi --test header
+
+step "header: clean under each standard it supports (C99, C11, C17; C++11, C++17, C++20), -pedantic-errors"
+for std in c99 c11 c17; do
+  gcc -std=$std -pedantic-errors -Wall -Wextra -Werror -I crates/dsmc-ffi/include -fsyntax-only examples/c/standards.c
+done
+for std in c++11 c++17 c++20; do
+  g++ -std=$std -pedantic-errors -Wall -Wextra -Werror -I crates/dsmc-ffi/include -fsyntax-only -x c++ examples/c/standards.c
+done
+echo "the header compiles as C99, C11, C17, C++11, C++17 and C++20"
 
 step "reference tables from dsmc-core's Rust run"
 cargo run -q --locked --release -p dsmc-ffi --example c_reference -- "$out"
