@@ -21,11 +21,27 @@ struct Design {
     dt: f64,
 }
 
+/// A size: mostly `small`, one time in eight an integer overflow (issue 24's E1: usize::MAX and
+/// its neighbours, the 32-bit widths a C caller's order has on a 32-bit target, anything).
+fn size(small: std::ops::Range<usize>) -> impl Strategy<Value = usize> {
+    prop_oneof![
+        7 => small,
+        1 => prop_oneof![
+            Just(usize::MAX),
+            Just(usize::MAX - 1),
+            Just(usize::MAX - 6),
+            Just(u32::MAX as usize),
+            Just(1usize << 63),
+            any::<usize>(),
+        ],
+    ]
+}
+
 fn design() -> impl Strategy<Value = Design> {
     (
         0..3usize,
-        0..9usize,
-        0..4usize,
+        size(0..9usize),
+        size(0..4usize),
         mostly(gain(), 8),
         mostly(log_uniform(1e-3, 1e3), 8),
         mostly(log_uniform(1e-6, 0.1), 8),
@@ -44,7 +60,7 @@ impl Design {
     /// Whether the documented ranges admit it.
     fn valid(&self) -> bool {
         let l = (1e-9..=1e9).contains(&self.lipschitz);
-        let orders = self.order + self.filtering <= 7;
+        let orders = self.order.checked_add(self.filtering).is_some_and(|total| total <= 7);
         match self.kind {
             0 => l && orders && self.order >= 1,
             1 => l && orders && self.order >= 2,
