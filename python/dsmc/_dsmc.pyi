@@ -1297,11 +1297,13 @@ def sweep_local(
     cutoff_hz: float | None = None,
     threads: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    cancelled: Callable[[], object] | None = None,
     seed_offset: int = 0,
 ) -> dict[str, object]:
     """The engine of dsmc.sweep: every controller on every plant in this process, the metrics as
     (controllers, plants) arrays with completed and errors; plant j draws its noise from
-    seed + seed_offset + j."""
+    seed + seed_offset + j. progress(done, total) is called about every 50 ms; cancelled() as
+    often, true stopping the sweep with a DsmcError."""
 
 # Position-only control (issue 10) ---------------------------------------------------------------
 
