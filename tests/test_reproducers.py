@@ -858,3 +858,17 @@ def test_e16_settings_that_fail_every_run_are_refused_up_front(change, message, 
     with pytest.raises(dsmc.DsmcError, match=message):
         call()
     assert time.monotonic() - start < 5.0
+
+
+def test_e6_ctrl_c_in_a_study_is_one_line_and_leaves_no_empty_out(capsys, tmp_path, monkeypatch):
+    """Ctrl-C during a study: exit status 130, one line, and the --out it created removed."""
+    import dsmc.studies.setpoint as setpoint
+
+    def interrupted_main(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(setpoint, "main", interrupted_main)
+    out = tmp_path / "new"
+    code, stdout, err = run_cli(capsys, "setpoint", "--out", str(out))
+    assert (code, stdout, err) == (130, "", "dsmc setpoint: interrupted\n")
+    assert not out.exists()

@@ -38,6 +38,7 @@ from dsmc._dsmc import (
     metrics,
     simulate,
 )
+from dsmc._files import write_atomically
 from dsmc.studies.common import add_controller_options, gains_with, write_json
 from dsmc.studies.paper import PAPER_X0
 
@@ -586,9 +587,10 @@ def main(args: argparse.Namespace) -> list[Path]:
     paths.append(save(error_figure(comparison), out, "error", args))
     paths.append(save(chi_hat_figure(comparison), out, "chi_hat", args))
     paths.append(save(drift_figure(drift_runs, settings), out, "drift", args))
-    (out / "comparison.md").write_text(markdown_table(comparison))
+    markdown = markdown_table(comparison)
     table = to_json(comparison, drift_runs)
-    paths += [out / "comparison.md", write_json(out / "comparison.json", table)]
+    paths += [write_atomically(out / "comparison.md", lambda p: p.write_text(markdown)),
+              write_json(out / "comparison.json", table)]
     for scenario in SCENARIOS:
         row = comparison.metrics[scenario.key]
         cells = ", ".join(
