@@ -148,7 +148,14 @@ pub fn metrics(
     band: Option<&Bound<'_, PyAny>>,
     cutoff_hz: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyMetrics> {
-    let (t, e, u) = (real_vector(t, "t")?, real_vector(e, "e")?, real_vector(u, "u")?);
+    // Ctrl-C is looked for between the copies too (each of 3e7 samples takes about 0.1 s).
+    let py = t.py();
+    let t = real_vector(t, "t")?;
+    py.check_signals()?;
+    let e = real_vector(e, "e")?;
+    py.check_signals()?;
+    let u = real_vector(u, "u")?;
+    py.check_signals()?;
     let options = options(after, band, cutoff_hz)?;
     if t.len() != e.len() || t.len() != u.len() {
         return Err(core_error(dsmc_core::Error::LengthMismatch));
