@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, Literal, Union
 import numpy as np
 
 from dsmc._dsmc import MultiSimulation, Simulation
+from dsmc._files import write_atomically
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -100,7 +101,8 @@ def save(
     format: str | None = None,  # noqa: A002  (the command line's name)
     dpi: int | None = None,
 ) -> Path:
-    """Writes ``fig`` and returns the path written; the directory is created if missing.
+    """Writes ``fig`` and returns the path written; the directory is created if missing, and the
+    file is written whole under a temporary name, then renamed (Ctrl-C leaves no truncated figure).
 
     As matplotlib's ``savefig``, ``save(fig, "out/control.pdf")`` writes that file, in the
     format its suffix names (png when it has none, which is then added). With a ``stem``,
@@ -121,9 +123,7 @@ def save(
         target = target / f"{stem}.{fmt}"
     elif not suffix:
         target = target.with_name(f"{target.name}.{fmt}")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target, format=fmt, dpi=resolution)
-    return target
+    return write_atomically(target, lambda p: fig.savefig(p, format=fmt, dpi=resolution))
 
 
 # --- what a run holds -----------------------------------------------------------------------
