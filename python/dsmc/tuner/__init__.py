@@ -20,6 +20,7 @@ import argparse
 import ipaddress
 import sys
 import threading
+import warnings
 import webbrowser
 
 from dsmc.errors import DsmcError
@@ -57,6 +58,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def serve(plant: str = "paper", host: str = "127.0.0.1", port: int = 8765, *, browser: bool = True) -> int:
     """Runs the tuner for ``plant`` until Ctrl-C; prints the page's address first. Returns 0."""
     study = resolve(plant)
+    # The page shows the share at the output limit beside every run; the warning simulate gives a
+    # script would only repeat it on the server's terminal for each request.
+    warnings.filterwarnings("ignore", message="u sat at the output limit", category=UserWarning)
     remote = not (host == "localhost" or (_is_address(host) and is_loopback(host)))
     try:
         server = TunerServer(study, host, port, allow_remote=remote)
