@@ -5,9 +5,11 @@
 //! `cargo bench -p dsmc-benches` runs the benches; `cargo test -p dsmc-benches --benches` runs each
 //! once (what CI does so they cannot rot).
 
+use std::hint::black_box;
+
 use dsmc_core::{
-    Config, Controller, InvertedPendulum, Measurement, Model, Plant, Real, Reference, ReferenceValues, Sine,
-    sim::rk4,
+    Config, Controller, InvertedPendulum, Measurement, Model, Plant, Real, Reference, ReferenceValues,
+    SimConfig, Sine, sim::rk4_to, simulate,
 };
 
 /// The paper's sampling period, s.
@@ -72,10 +74,32 @@ pub fn record<R: Real>(steps: usize) -> Vec<Recorded<R>> {
             .step(&sample.measurement, &sample.reference, &sample.model, dt)
             .expect("the paper's loop runs")
             .u;
-        x = rk4(t, &x, dt, |t, x| Ok::<_, dsmc_core::Error>([x[1], plant.acceleration(t, x[0], x[1], held)]))
-            .expect("finite plant");
+        // RK4's last stage at the next sample's time (k + 1) dt, rounded once, as the simulator
+        // takes it (it shares that stage's time terms with the next sample), not at t + dt.
+        let next = real::<R>((k + 1) as f64) * dt;
+        x = rk4_to(t, next, &x, dt, |t, x| {
+            Ok::<_, dsmc_core::Error>([x[1], plant.acceleration(t, x[0], x[1], held)])
+        })
+        .expect("finite plant");
     }
     out
+}
+
+/// The paper's study as the `study` bench runs it: a fresh controller, every sample through
+/// `black_box` as a recorder would take it; the final plant state.
+pub fn paper_study(sim: &SimConfig<f64>) -> [f64; 2] {
+    let mut controller = Controller::new(Config::paper(black_box(TERMINAL_TIME))).unwrap();
+    simulate(
+        &mut controller,
+        &InvertedPendulum::paper(),
+        &Sine::paper(),
+        black_box(X0),
+        black_box(sim),
+        |s| {
+            black_box(s);
+        },
+    )
+    .expect("the paper's study runs")
 }
 
 /// `n` consecutive samples of a recording from `from` seconds on, as a control loop meets them
@@ -90,7 +114,7 @@ pub fn window<R: Copy>(run: &[Recorded<R>], from: f64, n: usize) -> Vec<Recorded
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dsmc_core::{AccelerationSource, Mode, SimConfig, simulate};
+    use dsmc_core::{AccelerationSource, Mode};
 
     #[test]
     fn recording_is_the_simulators_sampled_loop() {

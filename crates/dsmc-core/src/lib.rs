@@ -48,7 +48,7 @@ with_math_backend! {
     pub use law::{Measurement, Output};
     pub use multi::{MultiConfig, MultiController, MultiMeasurement, MultiReference, MultiSample};
     pub use plant::TwoLinkArm;
-    pub use plant::{AffineAcceleration, InvertedPendulum, Model, MultiModel, MultiPlant, Plant};
+    pub use plant::{AffineAcceleration, InvertedPendulum, Model, MultiModel, MultiPlant, Plant, TimeTerms};
     pub use plant::{AutoModel, Dual, NominalDynamics, Scalar};
     pub use real::Real;
     pub use reference::{Reference, ReferenceValues, Sine, SineOscillator};

@@ -76,6 +76,18 @@ impl<R: crate::Real> AffineAcceleration<R> {
     }
 }
 
+/// The terms of a plant's true acceleration that depend on the time t alone, evaluated once per
+/// instant and shared by everything a simulator evaluates there: RK4's stages 2 and 3 (both at
+/// t + h/2), and its stage 4 with the next sample (both at t + h). The pendulum keeps its
+/// disturbance's 0.2 cos(pi t) and 0.1 sin(1.5 t) here; a plant without such terms keeps none.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimeTerms<R> {
+    /// The instant, s.
+    pub t: R,
+    /// Up to two values at t, the plant's own (unused ones 0).
+    pub values: [R; 2],
+}
+
 /// A second-order plant as eq. (2) describes it.
 pub trait Plant<R> {
     /// The nominal model f, b and partials at state (x1, x2) and time t.
@@ -102,5 +114,41 @@ pub trait Plant<R> {
         x2: R,
     ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>) {
         (None, self.affine_acceleration(t, x1, x2))
+    }
+
+    /// The plant's terms that depend on t alone, for [`Plant::acceleration_with`] and
+    /// [`Plant::model_and_acceleration_with`] at that instant. The default keeps only t.
+    /// Cost: the plant's (the pendulum: one sin, one cos).
+    #[inline(always)]
+    fn time_terms(&self, t: R) -> TimeTerms<R>
+    where
+        R: crate::Real,
+    {
+        TimeTerms { t, values: [R::zero(); 2] }
+    }
+
+    /// `acceleration(time.t, x1, x2, u)`, to the bit, with the time terms given: what a simulator
+    /// calls several times at one instant. The default calls `acceleration`.
+    #[inline(always)]
+    fn acceleration_with(&self, time: &TimeTerms<R>, x1: R, x2: R, u: R) -> R
+    where
+        R: crate::Real,
+    {
+        self.acceleration(time.t, x1, x2, u)
+    }
+
+    /// `model_and_acceleration(time.t, x1, x2)`, to the bit, with the time terms given. The default
+    /// calls `model_and_acceleration`.
+    #[inline(always)]
+    fn model_and_acceleration_with(
+        &self,
+        time: &TimeTerms<R>,
+        x1: R,
+        x2: R,
+    ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>)
+    where
+        R: crate::Real,
+    {
+        self.model_and_acceleration(time.t, x1, x2)
     }
 }

@@ -1,7 +1,7 @@
 //! The inverted pendulum of eq. (29) (the cart-pole of Barto, Sutton and Anderson) with the
 //! disturbance of Section 4.
 
-use super::{AffineAcceleration, Model, Plant};
+use super::{AffineAcceleration, Model, Plant, TimeTerms};
 use crate::Real;
 use crate::real::lit;
 
@@ -46,18 +46,29 @@ impl<R: Real> Disturbance<R> {
     /// d(x1, t, u). Cost: three transcendental calls.
     #[inline]
     pub fn eval(&self, t: R, x1: R, u: R) -> R {
-        let (d0, d1) = self.affine_with_cos(t, x1.fast_cos());
+        let (d0, d1) = self.affine_with_cos(&self.time_terms(t), x1.fast_cos());
         d0 + d1 * u
     }
 
-    /// d as d0 + d1 u given cos(x1), for callers that have it already: d0 = state cos(x1) +
-    /// time cos(time_freq t), d1 = input sin(input_freq t). Cost: two transcendental calls.
-    #[inline]
-    fn affine_with_cos(&self, t: R, cos_x1: R) -> (R, R) {
-        (
-            self.state_amp * cos_x1 + self.time_amp * (self.time_freq * t).fast_cos(),
-            self.input_amp * (self.input_freq * t).fast_sin(),
-        )
+    /// The terms of d that depend on t alone: time cos(time_freq t) and input sin(input_freq t).
+    /// Cost: two transcendental calls.
+    #[inline(always)]
+    fn time_terms(&self, t: R) -> TimeTerms<R> {
+        TimeTerms {
+            t,
+            values: [
+                self.time_amp * (self.time_freq * t).fast_cos(),
+                self.input_amp * (self.input_freq * t).fast_sin(),
+            ],
+        }
+    }
+
+    /// d as d0 + d1 u given its time terms and cos(x1): d0 = state cos(x1) + time cos(time_freq t),
+    /// d1 = input sin(input_freq t). Cost: two flops.
+    #[inline(always)]
+    fn affine_with_cos(&self, time: &TimeTerms<R>, cos_x1: R) -> (R, R) {
+        let [time_term, input_gain] = time.values;
+        (self.state_amp * cos_x1 + time_term, input_gain)
     }
 }
 
@@ -117,10 +128,11 @@ impl<R: Real> InvertedPendulum<R> {
         }
     }
 
-    /// The true acceleration's parts given the model and cos x1. Cost: two transcendental calls.
+    /// The true acceleration's parts given the model, cos x1 and the disturbance's time terms.
+    /// Cost: two flops.
     #[inline(always)]
-    fn affine_at(&self, t: R, model: &Model<R>, cos: R) -> AffineAcceleration<R> {
-        let (d0, d1) = self.disturbance.affine_with_cos(t, cos);
+    fn affine_at(&self, time: &TimeTerms<R>, model: &Model<R>, cos: R) -> AffineAcceleration<R> {
+        let (d0, d1) = self.disturbance.affine_with_cos(time, cos);
         AffineAcceleration { f: model.f, b: model.b, d0, d1 }
     }
 }
@@ -134,20 +146,17 @@ impl<R: Real> Plant<R> for InvertedPendulum<R> {
         self.model_at(sin, cos, x2)
     }
 
-    /// f + b u + d(x, t, u), sharing one sin_cos of x1 between f, b and d (the simulator's hot
-    /// path: four calls per RK4 step; the partials it does not use are not computed once inlined).
+    /// f + b u + d(x, t, u), sharing one sin_cos of x1 between f, b and d.
     /// Cost: one sin_cos, two more transcendental calls, one division.
     #[inline]
     fn acceleration(&self, t: R, x1: R, x2: R, u: R) -> R {
-        let (sin, cos) = x1.fast_sin_cos();
-        self.affine_at(t, &self.model_at(sin, cos, x2), cos).at(u)
+        self.acceleration_with(&self.time_terms(t), x1, x2, u)
     }
 
     /// Cost: as `acceleration`.
     #[inline]
     fn affine_acceleration(&self, t: R, x1: R, x2: R) -> Option<AffineAcceleration<R>> {
-        let (sin, cos) = x1.fast_sin_cos();
-        Some(self.affine_at(t, &self.model_at(sin, cos, x2), cos))
+        self.model_and_acceleration(t, x1, x2).1
     }
 
     /// Both from one sin_cos of x1. Cost: one sin_cos, two more transcendental calls, one division.
@@ -158,8 +167,33 @@ impl<R: Real> Plant<R> for InvertedPendulum<R> {
         x1: R,
         x2: R,
     ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>) {
+        self.model_and_acceleration_with(&self.time_terms(t), x1, x2)
+    }
+
+    /// The disturbance's cos(pi t) and sin(1.5 t) terms. Cost: one cos, one sin.
+    #[inline(always)]
+    fn time_terms(&self, t: R) -> TimeTerms<R> {
+        self.disturbance.time_terms(t)
+    }
+
+    /// The simulator's hot path (four calls per RK4 step, the partials it does not use dropped
+    /// once inlined). Cost: one sin_cos, one division, about 20 flops.
+    #[inline(always)]
+    fn acceleration_with(&self, time: &TimeTerms<R>, x1: R, x2: R, u: R) -> R {
+        let (sin, cos) = x1.fast_sin_cos();
+        self.affine_at(time, &self.model_at(sin, cos, x2), cos).at(u)
+    }
+
+    /// Cost: one sin_cos, one division, about 35 flops.
+    #[inline(always)]
+    fn model_and_acceleration_with(
+        &self,
+        time: &TimeTerms<R>,
+        x1: R,
+        x2: R,
+    ) -> (Option<Model<R>>, Option<AffineAcceleration<R>>) {
         let (sin, cos) = x1.fast_sin_cos();
         let model = self.model_at(sin, cos, x2);
-        (Some(model), Some(self.affine_at(t, &model, cos)))
+        (Some(model), Some(self.affine_at(time, &model, cos)))
     }
 }

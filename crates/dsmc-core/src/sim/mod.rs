@@ -7,9 +7,11 @@
 //!
 //! Nothing is allocated: each sample goes to the caller's closure.
 
+mod held;
 mod rk4;
 
-pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_segmented};
+use held::Held;
+pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_from_k1_to, rk4_segmented, rk4_to};
 
 use crate::control_law::{ControlLaw, Instant};
 use crate::error::{Error, finite, positive};
@@ -150,7 +152,10 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 /// function; sampled, one law, one model evaluation (two where the plant gives its model with the
 /// acceleration but the sensors' reading is not the true state), one evaluation of the true
 /// acceleration shared by the measurement and RK4's first stage where the plant is affine in u
-/// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more. No allocation.
+/// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more; the plant's time
+/// terms ([`Plant::time_terms`]) 2 `plant_substeps` times, once per instant: RK4's stages 2 and 3
+/// share them, and its last stage, taken at the next sample's time t0 + (k + 1) dt, shares them
+/// with the next sample. No allocation.
 pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     controller: &mut C,
     plant: &P,
@@ -226,16 +231,21 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
 ) -> Result<[R; 2], SimError<R>> {
     let h = config.dt / lit::<R>(f64::from(plant_substeps));
     let mut x = x0;
+    // The plant's time terms at t, shared with the last RK4 stage before it.
+    let mut now = plant.time_terms(config.t0 + elapsed(config, 0));
     for k in 0..=config.steps {
-        let t = config.t0 + elapsed(config, k);
+        let t = now.t;
         let fail = |error| SimError { step: k, t, error };
         config.check_plant(&x).map_err(fail)?;
         let r = reference.at(t);
         // The model and the true acceleration at the true state, from one evaluation where the
         // plant shares work between them; the acceleration serves the measurement (held u) and
         // RK4's first stage (new u).
-        let (true_model, affine) = plant.model_and_acceleration(t, x[0], x[1]);
-        let accelerate = |u: R| affine.map_or_else(|| plant.acceleration(t, x[0], x[1], u), |a| a.at(u));
+        let (true_model, affine) = plant.model_and_acceleration_with(&now, x[0], x[1]);
+        let accelerate = |u: R| match affine {
+            Some(a) => a.at(u),
+            None => plant.acceleration_with(&now, x[0], x[1], u),
+        };
         let measured = Measurement {
             x1: x[0],
             x2: x[1],
@@ -255,12 +265,8 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         if k == config.steps {
             break;
         }
-        let u = output.u;
-        let rate = |t: R, x: &[R; 2]| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]);
-        x = rk4_from_k1(t, &x, h, &[x[1], accelerate(u)], rate).map_err(fail)?;
-        for j in 1..plant_substeps {
-            x = rk4(t + lit::<R>(f64::from(j)) * h, &x, h, rate).map_err(fail)?;
-        }
+        let held = Held { plant, u: output.u, h, substeps: plant_substeps };
+        (x, now) = held.advance(x, accelerate(output.u), &now, config.t0 + elapsed(config, k + 1));
     }
     Ok(x)
 }
