@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# x86-64 instructions per sample of the paper's sampled study (10 s at 1 kHz, 10,001 samples):
+# the C port (benches/c/study.c, gcc -O3) and dsmc-core's own study loop (the `study` bench's,
+# benches/src/bin/study-runs.rs, release). Each program runs under callgrind with RUNS runs and with
+# none; the difference over RUNS x 10,001 is the loop's own count, start-up excluded. Instruction
+# counts do not depend on the machine's load: the figures docs/benchmarks.md compares.
+# Usage: bash benches/count-instructions.sh [RUNS] (default 20). Needs valgrind, a C compiler.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-20}
+samples=10001
+command -v valgrind >/dev/null || { echo "count-instructions.sh: valgrind is not installed" >&2; exit 1; }
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+"${CC:-cc}" -O3 -ffp-contract=off -std=c11 -D_DEFAULT_SOURCE benches/c/study.c -o "$out/c-port" -lm
+cargo build --quiet --release -p dsmc-benches --bin study-runs
+rust_bin=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/study-runs
+
+# Instructions of `$@` under callgrind (its "Collected" total).
+count() {
+  valgrind --tool=callgrind --callgrind-out-file="$out/cg.out" "$@" 2>"$out/log" >/dev/null \
+    || { cat "$out/log" >&2; exit 1; }
+  sed -n 's/^==[0-9]*== Collected : \([0-9]*\)$/\1/p' "$out/log"
+}
+
+per_sample() {
+  local with without
+  with=$(count "$@" "$runs")
+  without=$(count "$@" 0)
+  python3 -c "print(f'{($with - $without) / ($runs * $samples):.1f}')"
+}
+
+c=$(per_sample "$out/c-port")
+rust=$(per_sample "$rust_bin")
+echo "instructions per sample ($runs runs of $samples samples, callgrind):"
+echo "  C port (gcc -O3):          $c"
+echo "  dsmc-core's study loop:    $rust"
+python3 -c "print(f'  dsmc-core / C port:        {$rust / $c:.3f}x')"
