@@ -3,7 +3,8 @@
 # the C port (benches/c/study.c, gcc -O3) and dsmc-core's own study loop (the `study` bench's,
 # benches/src/bin/study-runs.rs, release). Each program runs under callgrind with RUNS runs and with
 # none; the difference over RUNS x 10,001 is the loop's own count, start-up excluded. Instruction
-# counts do not depend on the machine's load: the figures docs/benchmarks.md compares.
+# counts do not depend on the machine's load: the figures docs/benchmarks.md compares. Then the
+# CPU time of both, interleaved (5 rounds of 10 RUNS runs each, C port first), medians per run.
 # Usage: bash benches/count-instructions.sh [RUNS] (default 20). Needs valgrind, a C compiler.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,3 +38,24 @@ echo "instructions per sample ($runs runs of $samples samples, callgrind):"
 echo "  C port (gcc -O3):          $c"
 echo "  dsmc-core's study loop:    $rust"
 python3 -c "print(f'  dsmc-core / C port:        {$rust / $c:.3f}x')"
+
+# CPU time (user + system) of `$@`, in ms per run of the study.
+cpu_ms() {
+  local TIMEFORMAT='%3U %3S' spent
+  spent=$( { time "$@" "$((10 * runs))" >/dev/null; } 2>&1 )
+  python3 -c "u, s = map(float, '$spent'.split()); print(f'{(u + s) * 1e3 / (10 * $runs):.3f}')"
+}
+c_times=() rust_times=()
+for _ in 1 2 3 4 5; do
+  c_times+=("$(cpu_ms "$out/c-port")")
+  rust_times+=("$(cpu_ms "$rust_bin")")
+done
+python3 - "${c_times[*]}" "${rust_times[*]}" <<'PY'
+import statistics, sys
+c, rust = ([float(v) for v in arg.split()] for arg in sys.argv[1:])
+mc, mr = statistics.median(c), statistics.median(rust)
+print("CPU time per run of the study (5 interleaved rounds, medians):")
+print(f"  C port (gcc -O3):          {mc:.3f} ms   (rounds: {', '.join(map(str, c))})")
+print(f"  dsmc-core's study loop:    {mr:.3f} ms   (rounds: {', '.join(map(str, rust))})")
+print(f"  dsmc-core / C port:        {mr / mc:.3f}x")
+PY

@@ -189,7 +189,11 @@ impl<R: Real> Controller<R> {
     }
 
     /// The fit and the state a step at `m` starts from: the present ones, or a new fit with int(s)
-    /// restarting at 0 when the next step is to fit.
+    /// restarting at 0 when the next step is to fit. Inlined into the step on a host, where that
+    /// takes the copies of the fit and the state out of the sampled loop (about 30 instructions
+    /// a sample on x86-64); left to the compiler on bare metal, where inlining it made the
+    /// Cortex-M4F step 53 instructions longer (`examples/cortex-m`).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn fitted(
         &self,
         m: &Measurement<R>,

@@ -100,6 +100,9 @@ impl<R: Real> Output<R> {
 ///
 /// Errors: a non-finite input, |b| < `min_input_gain`, or an overflow. Cost: about 90 flops, one
 /// `powf` (a `sqrt` for eta = 1/2), three divisions (four inside the boundary layer); no allocation.
+/// Inlined on a host (the 20-field output then goes straight to its reader: about 140
+/// instructions a sample of the sampled study on x86-64); left to the compiler on bare metal.
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn evaluate<R: Real>(
     config: &Config<R>,
     l: TerminalValues<R>,

@@ -1,8 +1,9 @@
 //! sin and cos together in f64, for the simulator's hot path on a host.
 //!
-//! A sample of the paper's loop evaluates sin/cos eleven times (the pendulum at four RK4 stages,
-//! its disturbance at three instants, the reference); glibc's `sincos`, `sin` and `cos` take about
-//! 115, 81 and 87 instructions a call, two thirds of the sample. This one takes about 40 for both:
+//! A sample of the paper's loop evaluates sin/cos nine times (sin_cos of the pendulum's angle at
+//! four RK4 stages and of the reference's phase; the disturbance's cos(pi t) and sin(1.5 t) at two
+//! instants, t + h/2 and t + h); glibc's `sincos`, `sin` and `cos` take about 115, 81 and 87
+//! instructions a call, two thirds of the sample. This one takes about 40 for both:
 //! a Cody-Waite reduction by pi/2 carried in two doubles, then fdlibm's minimax polynomials of sin
 //! and cos on |r| <= pi/4 with the reduction's tail folded in. Within 1 ulp of libm over |x| <= 1e6
 //! at the 1.5 million points `tests/f64_math.rs` tries (1.1e-16 absolute); outside, libm.
