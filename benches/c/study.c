@@ -9,8 +9,10 @@
  * So its trajectory is dsmc's to the bit (benches/tests/c_port.rs checks it).
  *
  * Each time term is evaluated once per instant: the disturbance's cos(pi t), sin(1.5 t) at t + h/2
- * serve RK4's stages 2 and 3, those at t + h the next sample. Per sample: 5 sin_cos, 2 sin, 2 cos,
- * 1 pow, the minimum at these arguments.
+ * serve RK4's stages 2 and 3, those at t + h the next sample where its time k dt is the same number
+ * (t + h and (k + 1) dt differ in the last bit at 31 % of the paper's samples: those evaluate them
+ * afresh, as dsmc does, so that every argument is dsmc's). Per sample: 5 sin_cos, 2 sin, 2 cos and
+ * 1 pow, plus 1 sin and 1 cos at those 31 %: the minimum at these arguments.
  *
  * Usage: study [RUNS] [--print]. RUNS (default 1) runs of the 10 s study at 1 kHz; --print writes
  * the last run's samples, one line each, as the hex bits of t x1 x2 u u_dot s sigma chi_hat.
@@ -111,10 +113,10 @@ static const double CART_MASS = 1.0, POLE_MASS = 0.1, HALF_LENGTH = 0.5, GRAVITY
 static const double STATE_AMP = 0.3, TIME_AMP = 0.2, TIME_FREQ = M_PI, INPUT_AMP = 0.1, INPUT_FREQ = 1.5;
 
 /* The disturbance's time terms at t: d = state_amp cos x1 + d_time + d_gain u. */
-typedef struct { double d_time, d_gain; } TimeTerms;
+typedef struct { double t, d_time, d_gain; } TimeTerms;
 
 static inline TimeTerms time_terms(double t) {
-    TimeTerms w = {TIME_AMP * fast_cos(TIME_FREQ * t), INPUT_AMP * fast_sin(INPUT_FREQ * t)};
+    TimeTerms w = {t, TIME_AMP * fast_cos(TIME_FREQ * t), INPUT_AMP * fast_sin(INPUT_FREQ * t)};
     return w;
 }
 
@@ -255,6 +257,7 @@ static int run(void) {
     TimeTerms now = time_terms(0.0);
     for (int k = 0; k <= STEPS; k++) {
         double t = 0.0 + (double)k * DT;
+        if (now.t != t) now = time_terms(t); /* RK4's last stage was at t - dt + dt: a bit off */
         if (!(fabs(x1) <= 1e6 && fabs(x2) <= 1e6)) return 0;
         double rs, rc;
         fast_sin_cos(1.0 * t + 0.0, &rs, &rc);
@@ -277,8 +280,7 @@ static int run(void) {
         double k2[2] = {a2, acceleration(a1, a2, &mid, u)};
         double b1 = x1 + half * k2[0], b2 = x2 + half * k2[1];
         double k3[2] = {b2, acceleration(b1, b2, &mid, u)};
-        double t_next = 0.0 + (double)(k + 1) * DT;
-        now = time_terms(t_next);
+        now = time_terms(t + h);
         double c1 = x1 + h * k3[0], c2 = x2 + h * k3[1];
         double k4[2] = {c2, acceleration(c1, c2, &now, u)};
         x1 = x1 + sixth * ((k1[0] + 2.0 * (k2[0] + k3[0])) + k4[0]);

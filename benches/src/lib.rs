@@ -9,7 +9,7 @@ use std::hint::black_box;
 
 use dsmc_core::{
     Config, Controller, InvertedPendulum, Measurement, Model, Plant, Real, Reference, ReferenceValues,
-    SimConfig, Sine, sim::rk4_to, simulate,
+    SimConfig, Sine, sim::rk4, simulate,
 };
 
 /// The paper's sampling period, s.
@@ -74,13 +74,8 @@ pub fn record<R: Real>(steps: usize) -> Vec<Recorded<R>> {
             .step(&sample.measurement, &sample.reference, &sample.model, dt)
             .expect("the paper's loop runs")
             .u;
-        // RK4's last stage at the next sample's time (k + 1) dt, rounded once, as the simulator
-        // takes it (it shares that stage's time terms with the next sample), not at t + dt.
-        let next = real::<R>((k + 1) as f64) * dt;
-        x = rk4_to(t, next, &x, dt, |t, x| {
-            Ok::<_, dsmc_core::Error>([x[1], plant.acceleration(t, x[0], x[1], held)])
-        })
-        .expect("finite plant");
+        x = rk4(t, &x, dt, |t, x| Ok::<_, dsmc_core::Error>([x[1], plant.acceleration(t, x[0], x[1], held)]))
+            .expect("finite plant");
     }
     out
 }

@@ -8,7 +8,7 @@ use crate::control_law::Instant;
 use crate::error::Error;
 use crate::plant::{MultiModel, MultiPlant};
 use crate::real::lit;
-use crate::sim::{AccelerationSource, Mode, SimConfig, SimError, rk4_segmented, rk4_to};
+use crate::sim::{AccelerationSource, Mode, SimConfig, SimError, rk4, rk4_segmented};
 use crate::{Output, Real, ReferenceValues, State};
 
 /// One recorded instant of an N-channel run.
@@ -119,12 +119,9 @@ fn sampled<R: Real, P: MultiPlant<R, N>, F: MultiReference<R, N>, const N: usize
             break;
         }
         let u = SVector::<R, N>::from_fn(|i, _| outputs[i].u);
-        // Each step's last stage at the next step's start, the last one's at the next sample's
-        // time, as the scalar simulation takes them.
-        let start = |j: u32| t + lit::<R>(f64::from(j)) * h;
         for j in 0..plant_substeps {
-            let end = if j + 1 == plant_substeps { config.t0 + lit::<R>((k + 1) as f64) * config.dt } else { start(j + 1) };
-            x = rk4_to(start(j), end, &x, h, |t, x: &SMatrix<R, N, 2>| {
+            let tj = t + lit::<R>(f64::from(j)) * h;
+            x = rk4(tj, &x, h, |t, x: &SMatrix<R, N, 2>| {
                 let (x1, x2) = (x.column(0).into_owned(), x.column(1).into_owned());
                 Ok::<_, Error>(SMatrix::<R, N, 2>::from_columns(&[x2, plant.acceleration(t, &x1, &x2, &u)]))
             })

@@ -18,31 +18,39 @@ pub(crate) struct Held<'a, R, P> {
 }
 
 impl<R: Real, P: Plant<R>> Held<'_, R, P> {
-    /// x(t_next) from x(t) = `x`, given the acceleration `a1` at (t, x) with the held u (RK4's
+    /// x(t + dt) from x(t) = `x`, given the acceleration `a1` at (t, x) with the held u (RK4's
     /// first stage, which the sampled loop shares with the measurement) and the plant's time terms
-    /// `now` at t; with the time terms at `t_next`, which the next sample shares.
+    /// `now` at t; with the time terms of the last stage, which the next sample shares if its time
+    /// is the same number.
     ///
-    /// Step j (from 0) starts at t + j h. Its stages 2 and 3 share the time terms at its start +
-    /// h/2; its stage 4 and the next step's first stage share those at t + (j + 1) h, which for the
-    /// last step is `t_next` itself (the next sample's time, rounded once). The stages' state
-    /// updates and the weights are those of [`super::rk4_from_k1`], in the same order.
-    /// Cost: 4 `substeps` - 1 `acceleration_with`, 2 `substeps` `time_terms`, about 20 flops a step.
+    /// Step j (from 0) starts at t + j h (t itself for j = 0) and ends at that start + h, as
+    /// [`super::rk4`] takes them: stages 2 and 3 share the time terms at the start + h/2, and the
+    /// next step's first stage shares the last stage's where the two times are equal. The stages'
+    /// state updates and weights are those of [`super::rk4_from_k1`], in the same order, so the
+    /// result is theirs to the bit.
+    /// Cost: 4 `substeps` - 1 `acceleration_with`, 2 `substeps` `time_terms` (or fewer), about
+    /// 20 flops a step.
     #[inline(always)]
-    pub(crate) fn advance(&self, x: [R; 2], a1: R, now: &TimeTerms<R>, t_next: R) -> ([R; 2], TimeTerms<R>) {
+    pub(crate) fn advance(&self, x: [R; 2], a1: R, now: &TimeTerms<R>) -> ([R; 2], TimeTerms<R>) {
         let (plant, u, h) = (self.plant, self.u, self.h);
-        let (mut x, mut a1, mut start) = (x, a1, *now);
-        for j in 1..=self.substeps {
-            let mid = plant.time_terms(start.t + h * lit::<R>(0.5));
-            let end_time = if j == self.substeps { t_next } else { now.t + lit::<R>(f64::from(j)) * h };
-            let end = plant.time_terms(end_time);
-            x = rk4_held(x, a1, h, |x1, x2, time| plant.acceleration_with(time, x1, x2, u), &mid, &end);
-            if j < self.substeps {
-                a1 = plant.acceleration_with(&end, x[0], x[1], u);
+        let (mut x, mut a1, mut start, mut end) = (x, a1, *now, *now);
+        for j in 0..self.substeps {
+            if j > 0 {
+                start = at(plant, now.t + lit::<R>(f64::from(j)) * h, &end);
+                a1 = plant.acceleration_with(&start, x[0], x[1], u);
             }
-            start = end;
+            let mid = plant.time_terms(start.t + h * lit::<R>(0.5));
+            end = plant.time_terms(start.t + h);
+            x = rk4_held(x, a1, h, |x1, x2, time| plant.acceleration_with(time, x1, x2, u), &mid, &end);
         }
-        (x, start)
+        (x, end)
     }
+}
+
+/// The plant's time terms at `t`: `known` if they are at that t, else evaluated.
+#[inline(always)]
+pub(crate) fn at<R: Real, P: Plant<R>>(plant: &P, t: R, known: &TimeTerms<R>) -> TimeTerms<R> {
+    if known.t == t { *known } else { plant.time_terms(t) }
 }
 
 /// One RK4 step of x1' = x2, x2' = acceleration(x1, x2) over h from `x` with the first stage's

@@ -11,7 +11,7 @@ mod held;
 mod rk4;
 
 use held::Held;
-pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_from_k1_to, rk4_segmented, rk4_to};
+pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_segmented};
 
 use crate::control_law::{ControlLaw, Instant};
 use crate::error::{Error, finite, positive};
@@ -153,9 +153,8 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 /// acceleration but the sensors' reading is not the true state), one evaluation of the true
 /// acceleration shared by the measurement and RK4's first stage where the plant is affine in u
 /// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more; the plant's time
-/// terms ([`Plant::time_terms`]) 2 `plant_substeps` times, once per instant: RK4's stages 2 and 3
-/// share them, and its last stage, taken at the next sample's time t0 + (k + 1) dt, shares them
-/// with the next sample. No allocation.
+/// terms ([`Plant::time_terms`]) once per instant: RK4's stages 2 and 3 share them, and the last
+/// stage shares them with the next sample where the two times are the same number. No allocation.
 pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     controller: &mut C,
     plant: &P,
@@ -231,10 +230,12 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
 ) -> Result<[R; 2], SimError<R>> {
     let h = config.dt / lit::<R>(f64::from(plant_substeps));
     let mut x = x0;
-    // The plant's time terms at t, shared with the last RK4 stage before it.
-    let mut now = plant.time_terms(config.t0 + elapsed(config, 0));
+    // The plant's time terms at t: those of the last RK4 stage before it where that stage's
+    // time t - dt + dt (rounded twice) is t (rounded once), as at 69 % of the paper's samples.
+    let mut now = plant.time_terms(config.t0);
     for k in 0..=config.steps {
-        let t = now.t;
+        let t = config.t0 + elapsed(config, k);
+        now = held::at(plant, t, &now);
         let fail = |error| SimError { step: k, t, error };
         config.check_plant(&x).map_err(fail)?;
         let r = reference.at(t);
@@ -266,7 +267,7 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
             break;
         }
         let held = Held { plant, u: output.u, h, substeps: plant_substeps };
-        (x, now) = held.advance(x, accelerate(output.u), &now, config.t0 + elapsed(config, k + 1));
+        (x, now) = held.advance(x, accelerate(output.u), &now);
     }
     Ok(x)
 }

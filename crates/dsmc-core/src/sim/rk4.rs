@@ -35,27 +35,12 @@ pub fn rk4_from_k1<R: Real, X: OdeState<R>, E>(
     x: &X,
     h: R,
     k1: &X,
-    rhs: impl FnMut(R, &X) -> Result<X, E>,
-) -> Result<X, E> {
-    rk4_from_k1_to(t, t + h, x, h, k1, rhs)
-}
-
-/// [`rk4_from_k1`] with the last stage at `end`, t + h as the caller rounds it: the sampled
-/// simulation takes the next sample's time t0 + (k + 1) dt (one rounding, however long the run),
-/// so that the stage and the next sample see the same t. Cost: as `rk4_from_k1`.
-#[inline(always)]
-pub fn rk4_from_k1_to<R: Real, X: OdeState<R>, E>(
-    t: R,
-    end: R,
-    x: &X,
-    h: R,
-    k1: &X,
     mut rhs: impl FnMut(R, &X) -> Result<X, E>,
 ) -> Result<X, E> {
     let half = h * lit::<R>(0.5);
     let k2 = rhs(t + half, &x.zip_with(k1, |x, k| x + half * k))?;
     let k3 = rhs(t + half, &x.zip_with(&k2, |x, k| x + half * k))?;
-    let k4 = rhs(end, &x.zip_with(&k3, |x, k| x + h * k))?;
+    let k4 = rhs(t + h, &x.zip_with(&k3, |x, k| x + h * k))?;
     let (sixth, two) = (h / lit::<R>(6.0), lit::<R>(2.0));
     let slope = k1.zip_with(&k2.zip_with(&k3, |a, b| a + b), |a, b| a + two * b).zip_with(&k4, |a, b| a + b);
     Ok(x.zip_with(&slope, |x, s| x + sixth * s))
@@ -71,19 +56,6 @@ pub fn rk4<R: Real, X: OdeState<R>, E>(
 ) -> Result<X, E> {
     let k1 = rhs(t, x)?;
     rk4_from_k1(t, x, h, &k1, rhs)
-}
-
-/// [`rk4`] with the last stage at `end` (see [`rk4_from_k1_to`]). Cost: four `rhs` evaluations.
-#[inline(always)]
-pub fn rk4_to<R: Real, X: OdeState<R>, E>(
-    t: R,
-    end: R,
-    x: &X,
-    h: R,
-    mut rhs: impl FnMut(R, &X) -> Result<X, E>,
-) -> Result<X, E> {
-    let k1 = rhs(t, x)?;
-    rk4_from_k1_to(t, end, x, h, &k1, rhs)
 }
 
 /// One step of x' = rhs(at, x) from elapsed time `a` to `b` by RK4, split at every breakpoint of
