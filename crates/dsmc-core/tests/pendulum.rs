@@ -78,6 +78,18 @@ fn affine_acceleration_is_the_acceleration_bit_for_bit() {
                 "at {t}, {x1}, {x2}, {u}"
             );
         }
+        // The time terms, shared by a simulator at one instant, are d's: 0.2 cos(pi t), 0.1 sin(1.5 t).
+        let time = p.time_terms(t);
+        assert_eq!(time.t, t);
+        assert!((time.values[0] - 0.2 * (std::f64::consts::PI * t).cos()).abs() <= 1e-15);
+        assert!((time.values[1] - 0.1 * (1.5 * t).sin()).abs() <= 1e-15);
+        assert_eq!(p.model_and_acceleration_with(&time, x1, x2), (Some(model), shared));
+        for &u in &[0.0, -7.5, 1e3] {
+            assert_eq!(
+                p.acceleration_with(&time, x1, x2, u).to_bits(),
+                p.acceleration(t, x1, x2, u).to_bits()
+            );
+        }
         // Affine in u: the parts are f, b and the disturbance at u = 0 and its slope.
         assert_eq!(affine.f, model.f);
         assert_eq!(affine.b, model.b);
