@@ -5,9 +5,11 @@
 //! `cargo bench -p dsmc-benches` runs the benches; `cargo test -p dsmc-benches --benches` runs each
 //! once (what CI does so they cannot rot).
 
+use std::hint::black_box;
+
 use dsmc_core::{
-    Config, Controller, InvertedPendulum, Measurement, Model, Plant, Real, Reference, ReferenceValues, Sine,
-    sim::rk4,
+    Config, Controller, InvertedPendulum, Measurement, Model, Plant, Real, Reference, ReferenceValues,
+    SimConfig, Sine, sim::rk4, simulate,
 };
 
 /// The paper's sampling period, s.
@@ -78,6 +80,23 @@ pub fn record<R: Real>(steps: usize) -> Vec<Recorded<R>> {
     out
 }
 
+/// The paper's study as the `study` bench runs it: a fresh controller, every sample through
+/// `black_box` as a recorder would take it; the final plant state.
+pub fn paper_study(sim: &SimConfig<f64>) -> [f64; 2] {
+    let mut controller = Controller::new(Config::paper(black_box(TERMINAL_TIME))).unwrap();
+    simulate(
+        &mut controller,
+        &InvertedPendulum::paper(),
+        &Sine::paper(),
+        black_box(X0),
+        black_box(sim),
+        |s| {
+            black_box(s);
+        },
+    )
+    .expect("the paper's study runs")
+}
+
 /// `n` consecutive samples of a recording from `from` seconds on, as a control loop meets them
 /// (consecutive samples keep sigma's sign and the boundary-layer branch as predictable as a real
 /// loop does; samples spread over seconds would make them a coin toss).
@@ -90,7 +109,7 @@ pub fn window<R: Copy>(run: &[Recorded<R>], from: f64, n: usize) -> Vec<Recorded
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dsmc_core::{AccelerationSource, Mode, SimConfig, simulate};
+    use dsmc_core::{AccelerationSource, Mode};
 
     #[test]
     fn recording_is_the_simulators_sampled_loop() {
