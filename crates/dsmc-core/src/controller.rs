@@ -104,9 +104,10 @@ impl<R: Real> Controller<R> {
 
     /// A bumpless start from the actuator's present output `u`: the initial state with u in place
     /// of u0, and the next step fits the terminal function (so that s = sigma = 0 there and u goes
-    /// on from `u`). Errors, leaving the controller as it was: `u` not finite, or past the output limit.
+    /// on from `u`). Errors, leaving the controller as it was: `u` not finite, outside u0's range
+    /// [-1e9, 1e9], or past the output limit.
     pub fn start_from(&mut self, u: R) -> Result<(), Error> {
-        self.state = self.config.started_from(u)?;
+        self.state = self.config.bumpless_start(u)?;
         self.fit = None;
         Ok(())
     }
@@ -272,7 +273,11 @@ impl<R: Real> Controller<R> {
     }
 
     /// The fit and the state a step at `m` starts from `state`: the present fit, or a new one with
-    /// int(s) restarting at 0 when the next step is to fit.
+    /// int(s) restarting at 0 when the next step is to fit. Inlined into the step on a host, where that
+    /// takes the copies of the fit and the state out of the sampled loop (about 30 instructions
+    /// a sample on x86-64); left to the compiler on bare metal, where inlining it made the
+    /// Cortex-M4F step 53 instructions longer (`examples/cortex-m`).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn fitted(
         &self,
         state: State<R>,

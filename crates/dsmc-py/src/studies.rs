@@ -182,9 +182,12 @@ enum SweepPlant<'py> {
 /// The engine of `dsmc.sweep` (see its docstring there): every controller on every plant, and a
 /// dict of the metrics as (controllers, plants) arrays with `completed` and `errors`.
 /// `seed_offset` is the index of the first plant in the whole sweep, so that a chunk of plants
-/// draws the noise it would have drawn in one local run (plant j from seed + j).
+/// draws the noise it would have drawn in one local run (plant j from seed + j). `progress(done,
+/// total)` is called about every 50 ms (and once at the end), whether or not a run finished since;
+/// `cancelled()`, an executor's chunk being told to stop, is asked as often: true stops the sweep
+/// with a DsmcError, as an exception from `progress` or Ctrl-C stops it with theirs.
 #[pyfunction]
-#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, seed_offset=0, actuator=None))]
+#[pyo3(signature = (controllers, plants, reference, x0, *, horizon, dt, model=None, mode=None, acceleration=None, plant_substeps=None, noise=None, estimator=None, warmup=None, after=None, band=None, cutoff_hz=None, threads=None, progress=None, cancelled=None, seed_offset=0, actuator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_local<'py>(
     py: Python<'py>,
@@ -206,6 +209,7 @@ pub fn sweep_local<'py>(
     cutoff_hz: Option<&Bound<'py, PyAny>>,
     threads: Option<&Bound<'py, PyAny>>,
     progress: Option<Py<PyAny>>,
+    cancelled: Option<Py<PyAny>>,
     seed_offset: u64,
     actuator: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -239,7 +243,7 @@ pub fn sweep_local<'py>(
     let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
     let sensors = args.sensors;
     let options = options(after, band, cutoff_hz)?;
-    Accumulator::new(options).map_err(core_error)?;
+    check_up_front(x0, &config, &sensors, options)?;
     let threads = count(threads, "threads", 1..=MAX_THREADS)?;
 
     let tasks: Vec<(usize, usize)> =
@@ -250,14 +254,25 @@ pub fn sweep_local<'py>(
     let done = AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
     let mut outcomes: Vec<Option<Outcome>> = (0..total).map(|_| None).collect();
+    // The look every 50 ms: progress as it stands, then whether the caller's executor cancelled.
+    let look = |py: Python<'_>| -> PyResult<()> {
+        if let Some(p) = &progress {
+            p.call1(py, (done.load(Ordering::Relaxed), total))?;
+        }
+        match &cancelled {
+            Some(c) if c.call0(py)?.is_truthy(py)? => Err(value_error("the sweep was cancelled")),
+            _ => Ok(()),
+        }
+    };
 
-    // Plants written in Python (or a Python reference): one after another, under the GIL.
+    // Plants written in Python (or a Python reference): one after another, under the GIL, with one
+    // watch across the runs, so that short runs too are looked after every 50 ms.
+    let mut watch = Watch::signals().for_mode(config.mode).with_hook(&look);
     for (k, &(i, j)) in tasks.iter().enumerate() {
         let python_plant = matches!(plants[j], SweepPlant::Python(_));
         if !python_plant && fixed.is_some() {
             continue;
         }
-        let mut watch = Watch::signals().for_mode(config.mode);
         let sensors = sensors.seeded(seed(j));
         let outcome = match &plants[j] {
             SweepPlant::Python(p) => {
@@ -283,7 +298,7 @@ pub fn sweep_local<'py>(
                 _ => continue,
             },
         };
-        if let Some(error) = watch.error {
+        if let Some(error) = watch.error.take() {
             return Err(error);
         }
         if let ReferenceArg::Callable(r) = &reference_arg
@@ -330,19 +345,10 @@ pub fn sweep_local<'py>(
             std::thread::scope(|scope| {
                 let worker = scope.spawn(work);
                 let mut stopped: Option<PyErr> = None;
-                let mut reported = None;
                 loop {
                     let finished = worker.is_finished();
-                    let now = done.load(Ordering::Relaxed);
                     if stopped.is_none() {
-                        let polled = Python::attach(|py| -> PyResult<()> {
-                            py.check_signals()?;
-                            match &progress {
-                                Some(p) if reported != Some(now) => p.call1(py, (now, total)).map(drop),
-                                _ => Ok(()),
-                            }
-                        });
-                        reported = Some(now);
+                        let polled = Python::attach(|py| py.check_signals().and_then(|()| look(py)));
                         if let Err(e) = polled {
                             cancel.store(true, Ordering::Relaxed);
                             stopped = Some(e);
@@ -372,6 +378,34 @@ pub fn sweep_local<'py>(
         .map(|o| o.unwrap_or(Outcome { metrics: Err("not run".to_owned()), final_chi_hat: f64::NAN }))
         .collect();
     results(py, &outcomes, laws.len(), plants.len())
+}
+
+/// What would make every run fail, refused before any (E16: each run failed instead, and tune
+/// then reported a misleading calibration error): a non-finite x0, metrics options that the run's
+/// samples cannot meet (a cutoff_hz past the Nyquist frequency of dt: two samples dt apart are
+/// pushed to a fresh accumulator, so the check is the one every run makes), and a filtered
+/// difference designed for another dt.
+fn check_up_front(
+    x0: [f64; 2],
+    config: &SimConfig<f64>,
+    sensors: &Sensors,
+    options: MetricsOptions<f64>,
+) -> PyResult<()> {
+    if !x0.iter().all(|v| v.is_finite()) {
+        return Err(core_error(dsmc_core::Error::NonFinite("x0")));
+    }
+    let mut acc = Accumulator::new(options).map_err(core_error)?;
+    acc.push(0.0, 0.0, 0.0).and_then(|()| acc.push(config.dt, 0.0, 0.0)).map_err(core_error)?;
+    if let Some((dsmc_core::Estimator::FilteredDifference(f), _)) = &sensors.estimator
+        && f.dt() != config.dt
+    {
+        return Err(value_error(format!(
+            "estimator: the filtered difference was designed for dt = {}, the runs sample every dt = {}",
+            f.dt(),
+            config.dt
+        )));
+    }
+    Ok(())
 }
 
 /// Each item of the sequence `obj` converted by `convert(item, "argument[k]")`; a list or tuple

@@ -14,12 +14,12 @@ pub use sizing::{
 
 pub(crate) use validation::{
     gain as check_gain, guard as validate_guard, setting as check_setting,
-    terminal_time as check_terminal_time,
+    terminal_time as check_terminal_time, widen_f32,
 };
 
 use crate::adaptation::DriftGuard;
 use crate::error::{Error, finite};
-use crate::real::{all_finite, lit, to_f64};
+use crate::real::{all_finite, lit, to_checked_f64, to_f64};
 use crate::{Adaptation, Discretization, Output, Real, State, Switching};
 
 /// Gains of the sliding surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13).
@@ -68,7 +68,7 @@ impl<R: Real> Gains<R> {
     /// Checks every bound documented on the fields, and the range [1e-9, 1e9] of each gain
     /// (gamma and kappa: 0 to 1e9) in which every step can be computed.
     pub fn validate(&self) -> Result<(), Error> {
-        validation::gains(&self.map(to_f64))
+        validation::gains(&self.map(to_checked_f64))
     }
 
     /// The same gains in another precision (`gains.map(|x| x as f32)`) or scale.
@@ -159,7 +159,7 @@ impl<R: Real> Config<R> {
     /// limits in [1e-9, 1e9], T in [1e-6, 1e6] s,
     /// min_input_gain in (0, 1e9].
     pub fn validate(&self) -> Result<(), Error> {
-        validation::config(&self.map(to_f64))
+        validation::config(&self.map(to_checked_f64))
     }
 
     /// The same configuration in another precision (`config.map(|x| x as f32)`).
@@ -194,6 +194,20 @@ impl<R: Real> Config<R> {
             return Err(Error::InitialOutputOutsideLimit);
         }
         Ok(State { u, ..self.initial_state() })
+    }
+
+    /// The state of a bumpless start from the actuator's `u` ([`crate::Controller::start_from`]):
+    /// as [`Config::started_from`], with u also in u0's range [-1e9, 1e9] (E14: past it b u
+    /// overflows, and every step after a start from f64::MAX failed). Cost: a few comparisons.
+    pub(crate) fn bumpless_start(&self, u: R) -> Result<State<R>, Error> {
+        finite(u, "u")?;
+        if to_f64(u.abs()) > validation::GAIN_MAX {
+            return Err(Error::OutOfRange {
+                name: "u",
+                range: "[-1e9, 1e9], as u0: outside it b u could overflow",
+            });
+        }
+        self.started_from(u)
     }
 
     /// `state` if a controller of this configuration can be in it (a saved state restored): u

@@ -8,9 +8,11 @@
 //! Nothing is allocated: each sample goes to the caller's closure.
 
 mod actuator;
+mod held;
 mod rk4;
 
 pub use actuator::{Actuator, MAX_DELAY_SAMPLES};
+use held::Held;
 pub use rk4::{OdeState, rk4, rk4_from_k1, rk4_segmented};
 
 use actuator::ActuatorState;
@@ -103,9 +105,12 @@ impl<R: Real> SimConfig<R> {
         }
     }
 
-    /// `Err(Diverged)` unless both entries of the plant state `x` are within the bound.
+    /// `Err(Diverged)` unless both entries of the plant state `x` are within the bound; a NaN is
+    /// `Err(NonFinite)` instead: no loop diverges to a NaN, a plant's acceleration gives it.
     pub(crate) fn check_plant(&self, x: &[R]) -> Result<(), Error> {
-        if x.iter().all(|v| v.abs() <= self.divergence_bound) {
+        if x.iter().any(|v| v.partial_cmp(&R::zero()).is_none()) {
+            Err(Error::NonFinite("plant state (a NaN from the plant's acceleration)"))
+        } else if x.iter().all(|v| v.abs() <= self.divergence_bound) {
             Ok(())
         } else {
             Err(Error::Diverged("plant state"))
@@ -163,7 +168,9 @@ impl<R: core::fmt::Debug + core::fmt::Display> core::error::Error for SimError<R
 /// function; sampled, one law, one model evaluation (two where the plant gives its model with the
 /// acceleration but the sensors' reading is not the true state), one evaluation of the true
 /// acceleration shared by the measurement and RK4's first stage where the plant is affine in u
-/// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more. No allocation.
+/// (`Plant::affine_acceleration`; else one more), and 4 `plant_substeps` - 1 more; the plant's time
+/// terms ([`Plant::time_terms`]) once per instant: RK4's stages 2 and 3 share them, and the last
+/// stage shares them with the next sample where the two times are the same number. No allocation.
 pub fn simulate<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     controller: &mut C,
     plant: &P,
@@ -245,16 +252,23 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
     let mut x = x0;
     let actuator = &config.actuator;
     let mut actuated = ActuatorState::at_rest(controller.held());
+    // The plant's time terms at t: those of the last RK4 stage before it where that stage's
+    // time t - dt + dt (rounded twice) is t (rounded once), as at 69 % of the paper's samples.
+    let mut now = plant.time_terms(config.t0);
     for k in 0..=config.steps {
         let t = config.t0 + elapsed(config, k);
+        now = held::at(plant, t, &now);
         let fail = |error| SimError { step: k, t, error };
         config.check_plant(&x).map_err(fail)?;
         let r = reference.at(t);
         // The model and the true acceleration at the true state, from one evaluation where the
         // plant shares work between them; the acceleration serves the measurement (held u) and
         // RK4's first stage (new u).
-        let (true_model, affine) = plant.model_and_acceleration(t, x[0], x[1]);
-        let accelerate = |u: R| affine.map_or_else(|| plant.acceleration(t, x[0], x[1], u), |a| a.at(u));
+        let (true_model, affine) = plant.model_and_acceleration_with(&now, x[0], x[1]);
+        let accelerate = |u: R| match affine {
+            Some(a) => a.at(u),
+            None => plant.acceleration_with(&now, x[0], x[1], u),
+        };
         let measured = Measurement {
             x1: x[0],
             x2: x[1],
@@ -277,11 +291,8 @@ fn sampled<R: Real, C: ControlLaw<R>, P: Plant<R>, F: Reference<R>>(
         if k == config.steps {
             break;
         }
-        let rate = |t: R, x: &[R; 2]| Ok::<_, Error>([x[1], plant.acceleration(t, x[0], x[1], u)]);
-        x = rk4_from_k1(t, &x, h, &[x[1], accelerate(u)], rate).map_err(fail)?;
-        for j in 1..plant_substeps {
-            x = rk4(t + lit::<R>(f64::from(j)) * h, &x, h, rate).map_err(fail)?;
-        }
+        let held = Held { plant, u, h, substeps: plant_substeps };
+        (x, now) = held.advance(x, accelerate(u), &now);
     }
     Ok(x)
 }
