@@ -21,5 +21,7 @@ print(" ".join(["dsmc"] + [n for n in names if n.split(".")[1] not in dsmc.__all
 rm -rf target/api/python
 # -W error: pdoc reports what it cannot document (an annotation it cannot resolve, a docstring it
 # cannot parse, a link to nothing) as warnings; here each one fails the build.
-"$python" -W error -m pdoc -o target/api/python $modules
+# PDOC_ALLOW_EXEC: importing dsmc.mujoco imports MuJoCo, whose glfw binding asks a subprocess for
+# the library's version; pdoc refuses subprocesses during imports unless allowed.
+PDOC_ALLOW_EXEC=1 "$python" -W error -m pdoc -o target/api/python $modules
 echo "API reference: target/doc/dsmc_core/index.html, target/doc/dsmc_ffi/index.html, target/api/python/index.html"
