@@ -51,17 +51,10 @@ from dsmc._dsmc import (
 )
 from dsmc.plant import MultiPlant, Plant
 
-# N coupled channels (issue 6): the controller, its model, the two-link arm and the simulation.
-from dsmc._dsmc import (
-    ArmDisturbance,
-    DecoupledPendulums,
-    MultiController,
-    MultiModel,
-    MultiSimulation,
-    MultiStepOutput,
-    TwoLinkArm,
-    simulate_multi,
-)
+# N coupled channels: Controller(channels=N) with its model and the two-link arm; the N-only
+# names of before are deprecated aliases (dsmc._deprecated).
+from dsmc._dsmc import ArmDisturbance, DecoupledPendulums, MultiModel, TwoLinkArm
+from dsmc._deprecated import __getattr__ as __getattr__
 
 # Baselines, measurement noise, metrics and parallel sweeps (issue 5).
 from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
@@ -98,13 +91,9 @@ __all__ = [
 __all__ += [
     "ArmDisturbance",
     "DecoupledPendulums",
-    "MultiController",
     "MultiModel",
     "MultiPlant",
-    "MultiSimulation",
-    "MultiStepOutput",
     "TwoLinkArm",
-    "simulate_multi",
 ]
 
 __all__ += ["MeasurementNoise", "Metrics", "Pid", "Smc", "SuperTwisting", "Sweep", "metrics", "sweep"]

@@ -1,4 +1,4 @@
-"""Figures of a run, any ``Simulation`` (one channel) or ``MultiSimulation`` (N channels), and
+"""Figures of a run, any ``Simulation`` (one channel, or N: ``sim.channels``), and
 ``save``, which writes a figure in the format and resolution the command line asks for.
 
 Needs matplotlib (the ``plot`` extra), imported only when a figure is drawn, so ``import dsmc``
@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any, Literal, Union
 
 import numpy as np
 
-from dsmc._dsmc import MultiSimulation, Simulation
+from dsmc._dsmc import Simulation
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 #: Any recorded run.
-AnySimulation = Union[Simulation, MultiSimulation]
+AnySimulation = Simulation
 
 #: The file formats ``save`` writes (the command line's ``--format``).
 FORMATS = ("png", "pdf", "svg")
@@ -118,8 +118,8 @@ def save(
 
 
 def channel_count(sim: AnySimulation) -> int:
-    """N: 1 for a Simulation, ``sim.channels`` for a MultiSimulation."""
-    return int(sim.channels) if isinstance(sim, MultiSimulation) else 1
+    """N: 1 for the scalar controller's run, else ``sim.channels``."""
+    return 1 if sim.channels is None else int(sim.channels)
 
 
 def signal(sim: AnySimulation, name: str) -> np.ndarray:
@@ -127,7 +127,7 @@ def signal(sim: AnySimulation, name: str) -> np.ndarray:
     (``u``, ``e``, ``sigma``, ...), or ``x1``, ``x2``, ``x1d``, ``x2d`` (the reference and its
     rate) or ``error``, the true tracking error x1 - x1d (``e`` is what the controller measured,
     through any noise). Raises ValueError for a signal the run did not record."""
-    if isinstance(sim, MultiSimulation):
+    if sim.channels is not None:
         parts = {"x1": lambda: sim.x1, "x2": lambda: sim.x2}
         ref = lambda k: None if sim.reference is None else sim.reference[:, :, k]  # noqa: E731
     else:
@@ -452,8 +452,8 @@ def _symlog(ax: Axes, values: np.ndarray, phi: float) -> None:
 def _phis(sim: AnySimulation) -> list[float | None]:
     """Each channel's boundary layer Phi, from the run's controller (None: sign switching)."""
     controller = sim.controller
-    if isinstance(sim, MultiSimulation):
-        return [controller.channel(i).phi for i in range(sim.channels)]
+    if sim.channels is not None:
+        return list(controller.phi)
     return [getattr(controller, "phi", None)]
 
 

@@ -7,9 +7,9 @@ use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::controller::StepOutput;
 use crate::convert::{number, optional_number};
 use crate::errors::{choice_error, conflict_error, core_error, type_error};
+use crate::output::StepOutput;
 use crate::pickle::Pickle;
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;

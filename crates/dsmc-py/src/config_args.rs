@@ -1,8 +1,9 @@
-//! The keywords of `Controller` (and, per channel, `MultiController`) as the core's [`Config`]:
-//! parsed once here for construction and for `reconfigure`, validated by the core.
+//! The keywords of `Controller` as the core's [`Config`] (one per channel for an N-channel
+//! controller): parsed once here for construction and for `reconfigure`, validated by the core.
 
 use dsmc_core::{Adaptation, Config, DriftGuard, Gains, Switching};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::convert::{number, optional_number};
 use crate::errors::{choice_error, conflict_error, core_error, type_error};
@@ -16,7 +17,7 @@ const PAPER_PSI: f64 = 4.5;
 const PAPER_D_MAX: f64 = 1.2;
 const PAPER_D_RATE_MAX: f64 = 1.6;
 
-/// The keyword names, in signature order (for messages and `MultiController`).
+/// The keyword names, in signature order (for messages).
 pub const KEYWORDS: [&str; 16] = [
     "terminal_time",
     "adaptation",
@@ -44,6 +45,27 @@ pub struct ConfigArgs<'a, 'py> {
 }
 
 impl<'a, 'py> ConfigArgs<'a, 'py> {
+    /// The keywords of the constructor and `reconfigure` (`items`, with `gains`), rejecting
+    /// unknown ones.
+    pub fn of(
+        gains: Option<&'a Bound<'py, PyAny>>,
+        items: &'a [(String, Bound<'py, PyAny>)],
+    ) -> PyResult<Self> {
+        let mut args = Self { gains, ..Self::default() };
+        for (name, value) in items {
+            match KEYWORDS.iter().position(|k| k == name) {
+                Some(i) => args.values[i] = Some(value),
+                None => {
+                    return Err(conflict_error(&format!(
+                        "unexpected keyword {name:?}; the settings are gains, channels, {}",
+                        KEYWORDS.join(", ")
+                    )));
+                }
+            }
+        }
+        Ok(args)
+    }
+
     fn get(&self, name: &str) -> Option<&'a Bound<'py, PyAny>> {
         let i = KEYWORDS.iter().position(|k| *k == name)?;
         self.values[i].filter(|v| !v.is_none())
@@ -202,6 +224,11 @@ impl<'a, 'py> ConfigArgs<'a, 'py> {
             },
         })
     }
+}
+
+/// The keyword arguments as (name, value) pairs.
+pub fn settings_of<'py>(settings: Option<&Bound<'py, PyDict>>) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
+    settings.map_or(Ok(Vec::new()), |d| d.iter().map(|(k, v)| Ok((k.extract::<String>()?, v))).collect())
 }
 
 /// The defaults of a new `Controller()`: the paper's gains, boundary layer, psi and T = 1 s, with

@@ -1,25 +1,28 @@
-//! The controller a Python loop calls once per sample, and what one step returns.
+//! The controller a Python loop calls once per sample, for one channel or N.
 
 use dsmc_core::{
-    Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, Output, ReferenceValues,
-    State, Switching,
+    Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, ReferenceValues, State,
+    Switching,
 };
+use numpy::IntoPyArray;
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::config_args::{ConfigArgs, KEYWORDS, defaults};
+use crate::config_args::{ConfigArgs, defaults, settings_of};
 use crate::convert::{number, numbers, optional_number};
-use crate::errors::{conflict_error, core_error};
+use crate::errors::{conflict_error, core_error, one_channel};
 use crate::estimator::PyEstimator;
 use crate::gains::PyGains;
+use crate::multi::controller::{AnyController, Saved, channel_configs, channels_argument, is_per_channel};
+use crate::output::{StepOutput, index};
 use crate::pickle::{ClockState, ConfigState, Pickle, TerminalState};
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;
 
 /// The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 ///
-/// Controller(gains=Gains.paper(), *, terminal_time=1.0, adaptation="recommended",
+/// Controller(gains=Gains.paper(), *, channels=None, terminal_time=1.0, adaptation="recommended",
 /// switching="saturation", phi=0.05, psi=4.5, chi_hat0=0.0, chi=None, dead_zone=None,
 /// leakage=None, chi_hat_max=None, d_max=1.2, d_rate_max=1.6, disturbance_period=2 pi / 1.5,
 /// u0=0.0, output_limit=None, min_input_gain=sqrt(eps)).
@@ -42,45 +45,83 @@ use crate::reference::step_reference;
 /// |b(x, t)| < min_input_gain. Raises DsmcError for an invalid value (every gain must lie in
 /// [1e-9, 1e9], T in [1e-6, 1e6] s, min_input_gain in (0, 1e9]), DsmcTypeError for keywords that
 /// do not go together.
+///
+/// N channels (x'' = f(x) + B(x) u + d with x, u in R^N, N = 1, 2 or 3): give `channels=N`, or
+/// `gains` or any setting as a sequence of N (a list, a tuple or a 1-D array; an entry may be
+/// None), every other setting then shared by the channels. Each channel has its own terminal
+/// function, s, sigma, int(s) and chi^; the law u' = -(Kd G2 B)^-1 {...} is solved by LU with B,
+/// whose pivots must stay >= the largest min_input_gain. The state and the outputs are then (N,)
+/// arrays and each setting a list of N values; an error in one channel's setting names the
+/// channel. Without `channels` and with no setting per channel, the controller is the scalar one
+/// (float fields).
 #[pyclass(name = "Controller", module = "dsmc")]
 #[derive(Clone)]
 pub struct PyController {
-    pub inner: Controller<f64>,
+    pub inner: Channels,
 }
 
-/// The keywords of the constructor and `reconfigure` as [`ConfigArgs`], rejecting unknown ones.
-fn config_args<'a, 'py>(
-    gains: Option<&'a Bound<'py, PyAny>>,
-    items: &'a [(String, Bound<'py, PyAny>)],
-) -> PyResult<ConfigArgs<'a, 'py>> {
-    let mut args = ConfigArgs { gains, ..ConfigArgs::default() };
-    for (name, value) in items {
-        match KEYWORDS.iter().position(|k| k == name) {
-            Some(i) => args.values[i] = Some(value),
-            None => {
-                return Err(conflict_error(&format!(
-                    "unexpected keyword {name:?}; the settings are gains, {}",
-                    KEYWORDS.join(", ")
-                )));
+/// What a `Controller` holds: the core's scalar controller, or N channels.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Copy, PartialEq)]
+pub enum Channels {
+    /// One channel with float fields: the core's scalar `Controller` (no LU).
+    Scalar(Controller<f64>),
+    /// N channels with (N,) arrays.
+    Multi(AnyController),
+}
+
+impl PyController {
+    /// The scalar controller, or the one error for a feature with one channel only (`what`).
+    pub fn scalar(&self, what: &str) -> PyResult<&Controller<f64>> {
+        match &self.inner {
+            Channels::Scalar(c) => Ok(c),
+            Channels::Multi(m) => Err(one_channel(what, m.channels())),
+        }
+    }
+
+    /// A setting of the controller: `read` of its Config, or a list of each channel's.
+    fn setting<'py, T: IntoPyObject<'py>>(
+        &self,
+        py: Python<'py>,
+        read: fn(&Config<f64>) -> T,
+    ) -> PyResult<Py<PyAny>> {
+        match &self.inner {
+            Channels::Scalar(c) => read(c.config()).into_py_any(py),
+            Channels::Multi(m) => m.configs().iter().map(read).collect::<Vec<T>>().into_py_any(py),
+        }
+    }
+
+    /// A state variable: a float, or an (N,) array.
+    fn signal(&self, py: Python<'_>, read: fn(&State<f64>) -> f64) -> PyResult<Py<PyAny>> {
+        match &self.inner {
+            Channels::Scalar(c) => read(&c.state()).into_py_any(py),
+            Channels::Multi(m) => {
+                Ok(m.states().iter().map(read).collect::<Vec<f64>>().into_pyarray(py).into_any().unbind())
             }
         }
     }
-    Ok(args)
-}
-
-/// The keyword arguments as (name, value) pairs.
-fn settings_of<'py>(settings: Option<&Bound<'py, PyDict>>) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
-    settings.map_or(Ok(Vec::new()), |d| d.iter().map(|(k, v)| Ok((k.extract::<String>()?, v))).collect())
 }
 
 #[pymethods]
 impl PyController {
     #[new]
-    #[pyo3(signature = (gains=None, **settings))]
-    fn new(gains: Option<&Bound<'_, PyAny>>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (gains=None, *, channels=None, **settings))]
+    fn new(
+        py: Python<'_>,
+        gains: Option<&Bound<'_, PyAny>>,
+        channels: Option<&Bound<'_, PyAny>>,
+        settings: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let items = settings_of(settings)?;
-        let config = config_args(gains, &items)?.config(&defaults(), true)?;
-        Ok(Self { inner: Controller::new(config).map_err(core_error)? })
+        let count = channels_argument(channels)?;
+        let per_channel = gains.is_some_and(is_per_channel) || items.iter().any(|(_, v)| is_per_channel(v));
+        if count.is_none() && !per_channel {
+            let config = ConfigArgs::of(gains, &items)?.config(&defaults(), true)?;
+            return Ok(Self { inner: Channels::Scalar(Controller::new(config).map_err(core_error)?) });
+        }
+        let configs =
+            channel_configs(py, count.map(|n| (n, "channels".into())), gains, &items, |_| defaults(), true)?;
+        Ok(Self { inner: Channels::Multi(crate::multi::controller::controller(configs)?) })
     }
 
     /// The paper's controller exactly (Section 4, its adaptation (22) unbounded) with terminal
@@ -89,7 +130,7 @@ impl PyController {
     #[pyo3(signature = (terminal_time=None))]
     fn paper(terminal_time: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let t = optional_number(terminal_time, "terminal_time")?.unwrap_or(1.0);
-        Ok(Self { inner: Controller::new(Config::paper(t)).map_err(core_error)? })
+        Ok(Self { inner: Channels::Scalar(Controller::new(Config::paper(t)).map_err(core_error)?) })
     }
 
     /// One sample: evaluates the law, integrates u, int(s) and chi^ over dt (explicit Euler, u
@@ -107,6 +148,12 @@ impl PyController {
     /// `acceleration`: the measured x2', or None to use the nominal f + b u. The first call, and the first after retarget, reconfigure or start_from, fits the
     /// terminal function (s = s' = sigma = 0 there). On any error neither the controller nor the
     /// estimator changes.
+    ///
+    /// N channels: `x` has shape (2, N) (positions, then velocities), `acceleration` N numbers;
+    /// `reference` per channel as a sequence of N (e.g. an (N, 4) array) or one for every channel;
+    /// `plant` a Model with (N,) f and (N, N) B, a TwoLinkArm, a DecoupledPendulums, or an object
+    /// with model(t, x) returning such a Model. One LU solve with B per step; the outputs are
+    /// (N,) arrays.
     #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true))]
     #[allow(clippy::too_many_arguments)]
     fn step(
@@ -123,6 +170,16 @@ impl PyController {
         // t is checked before the reference and the model are evaluated at it, so that a NaN t is
         // named as such (and not accepted when both are given as values).
         let (t, dt) = (crate::errors::finite(number(t, "t")?, "t")?, number(dt, "dt")?);
+        let controller = match &mut self.inner {
+            Channels::Scalar(c) => c,
+            Channels::Multi(m) => {
+                if estimator.is_some() {
+                    return Err(one_channel("Controller.step with an estimator", m.channels()));
+                }
+                let outputs = m.step(t, x, reference, plant, dt, acceleration)?;
+                return Ok(StepOutput::from(outputs));
+            }
+        };
         let reference = step_reference(reference, t)?;
         match estimator {
             Some(mut estimator) => {
@@ -133,14 +190,14 @@ impl PyController {
                 }
                 let x1 = number(x, "x (the position x1, with an estimator)")?;
                 let model = model_of(plant, t, [x1, estimator.inner.velocity()], check_model)?;
-                let out = self.inner.step_estimated(&mut estimator.inner, x1, &reference, &model, dt);
+                let out = controller.step_estimated(&mut estimator.inner, x1, &reference, &model, dt);
                 out.map(StepOutput::from).map_err(core_error)
             }
             None => {
                 let [x1, x2] = state(x, "x")?;
                 let model = model_of(plant, t, [x1, x2], check_model)?;
                 let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
-                self.inner.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
+                controller.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
             }
         }
     }
@@ -159,8 +216,12 @@ impl PyController {
         acceleration: Option<&Bound<'_, PyAny>>,
         check_model: bool,
     ) -> PyResult<()> {
+        let controller = match &mut self.inner {
+            Channels::Scalar(c) => c,
+            Channels::Multi(m) => return Err(one_channel("Controller.begin", m.channels())),
+        };
         let (m, r, model) = measured(t, x, reference, plant, acceleration, check_model)?;
-        ControlLaw::begin(&mut self.inner, &m, &r, &model).map_err(core_error)
+        ControlLaw::begin(controller, &m, &r, &model).map_err(core_error)
     }
 
     /// The continuous-time law for an ODE solver: ((u', s, chi^'), outputs), the rates of the
@@ -184,11 +245,12 @@ impl PyController {
         acceleration: Option<&Bound<'_, PyAny>>,
         check_model: bool,
     ) -> PyResult<((f64, f64, f64), StepOutput)> {
+        self.scalar("Controller.rates")?;
         let (m, r, model) = measured(t, x, reference, plant, acceleration, check_model)?;
         let [u, integral_s, chi_hat] = numbers::<3>(states, "states", "3 entries (u, int(s), chi^)")?;
         let states = State { u, integral_s, chi_hat };
         let (out, [du, ds, dchi]) = self
-            .inner
+            .scalar("Controller.rates")?
             .continuous_rates(&states, number(elapsed, "elapsed")?, &m, &r, &model)
             .map_err(core_error)?;
         Ok(((du, ds, dchi), out.into()))
@@ -197,7 +259,10 @@ impl PyController {
     /// Back to the initial state (u = u0, chi^ = chi^(0)); the next step fits a new terminal
     /// function. Under load this drops u to u0: start_from keeps the actuator where it is.
     fn reset(&mut self) {
-        self.inner.reset();
+        match &mut self.inner {
+            Channels::Scalar(c) => c.reset(),
+            Channels::Multi(m) => crate::multi::each!(m, AnyController, c => c.reset()),
+        }
     }
 
     /// A bumpless change of reference or set point: the next step fits a new terminal function
@@ -205,29 +270,67 @@ impl PyController {
     /// sigma restart at 0 and u goes on continuously. Call it at the sample where the reference
     /// jumps.
     fn retarget(&mut self) {
-        self.inner.retarget();
+        match &mut self.inner {
+            Channels::Scalar(c) => c.retarget(),
+            Channels::Multi(m) => crate::multi::each!(m, AnyController, c => c.retarget()),
+        }
     }
 
     /// A bumpless start from the actuator's present output u: the initial state with u in place
     /// of u0, and the next step fits the terminal function. Raises DsmcError for a non-finite u
-    /// or one past the output limit (nothing changes).
+    /// or one past the output limit (nothing changes). N channels: N numbers.
     fn start_from(&mut self, u: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.start_from(number(u, "u")?).map_err(core_error)
+        match &mut self.inner {
+            Channels::Scalar(c) => c.start_from(number(u, "u")?).map_err(core_error),
+            Channels::Multi(m) => m.start_from(u),
+        }
     }
 
     /// A bumpless change of gains or settings while running: the keywords of the constructor,
     /// each replacing the present value (what is not given is kept). u and chi^ go on (u clamped
     /// to a new output limit, chi^ projected onto a new bound) and the next step fits a new
     /// terminal function, as retarget does. Raises as the constructor; nothing changes then.
+    /// N channels: each value once for every channel or as a sequence of N, as in the constructor.
     #[pyo3(signature = (gains=None, **settings))]
     fn reconfigure(
         &mut self,
+        py: Python<'_>,
         gains: Option<&Bound<'_, PyAny>>,
         settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<()> {
         let items = settings_of(settings)?;
-        let config = config_args(gains, &items)?.config(self.inner.config(), false)?;
-        self.inner.set_config(config).map_err(core_error)
+        match &mut self.inner {
+            Channels::Scalar(c) => {
+                let config = ConfigArgs::of(gains, &items)?.config(c.config(), false)?;
+                c.set_config(config).map_err(core_error)
+            }
+            Channels::Multi(m) => {
+                let present = m.configs();
+                let count = Some((m.channels(), "the controller's channels".to_owned()));
+                let configs = channel_configs(py, count, gains, &items, |i| present[i], false)?;
+                m.set_configs(&configs)
+            }
+        }
+    }
+
+    /// The number of channels N, or None for the scalar controller.
+    #[getter]
+    fn channels(&self) -> Option<usize> {
+        match &self.inner {
+            Channels::Scalar(_) => None,
+            Channels::Multi(m) => Some(m.channels()),
+        }
+    }
+
+    /// A scalar Controller with channel i's settings, in its initial state (the state is this
+    /// controller's `state[i]`). IndexError past the channels; a scalar controller has one.
+    fn channel(&self, i: isize) -> PyResult<Self> {
+        let configs = match &self.inner {
+            Channels::Scalar(c) => vec![*c.config()],
+            Channels::Multi(m) => m.configs(),
+        };
+        let config = configs[index(i, configs.len())?];
+        Ok(Self { inner: Channels::Scalar(Controller::new(config).map_err(core_error)?) })
     }
 
     /// An independent copy, state included.
@@ -244,146 +347,167 @@ impl PyController {
         other.cast::<Self>().is_ok_and(|o| o.borrow().inner == self.inner)
     }
 
-    /// The integrated states (u, int(s), chi^).
+    /// The integrated states (u, int(s), chi^); N channels: a list of each channel's.
     #[getter]
-    fn state(&self) -> ControllerState {
-        self.inner.state().into()
+    fn state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match &self.inner {
+            Channels::Scalar(c) => ControllerState::from(c.state()).into_py_any(py),
+            Channels::Multi(m) => {
+                m.states().into_iter().map(ControllerState::from).collect::<Vec<_>>().into_py_any(py)
+            }
+        }
     }
 
     /// The control u held now (u(0) before the first step).
     #[getter]
-    fn u(&self) -> f64 {
-        self.inner.state().u
+    fn u(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.signal(py, |s| s.u)
     }
 
     /// The integral of s in sigma (eq. 11), since the last fit.
     #[getter]
-    fn integral_s(&self) -> f64 {
-        self.inner.state().integral_s
+    fn integral_s(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.signal(py, |s| s.integral_s)
     }
 
     /// The switching gain now: chi^ (adaptive) or the fixed chi.
     #[getter]
-    fn chi_hat(&self) -> f64 {
-        self.inner.state().chi_hat
+    fn chi_hat(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.signal(py, |s| s.chi_hat)
     }
 
-    /// The time since the terminal function was fitted (held at T once it has ended), counted
-    /// from the steps' dt; None until the next step fits it.
+    /// The time since the terminal function was fitted (held at T, the largest T of N channels,
+    /// once it has ended), counted from the steps' dt; None until the next step fits it.
     #[getter]
     fn elapsed(&self) -> Option<f64> {
-        self.inner.fit().map(|f| f.clock.tau())
+        match &self.inner {
+            Channels::Scalar(c) => c.fit().map(|f| f.clock.tau()),
+            Channels::Multi(m) => m.elapsed(),
+        }
     }
 
     /// The gains.
     #[getter]
-    fn gains(&self) -> PyGains {
-        self.inner.config().gains.into()
+    fn gains(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| PyGains::from(c.gains))
     }
 
     /// The terminal time T, s (eq. 7).
     #[getter]
-    fn terminal_time(&self) -> f64 {
-        self.inner.config().terminal_time
+    fn terminal_time(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| c.terminal_time)
     }
 
     /// "saturation" (eq. 28) or "sign" (eq. 13).
     #[getter]
-    fn switching(&self) -> &'static str {
-        match self.inner.config().switching {
-            Switching::Saturation { .. } => "saturation",
-            Switching::Sign => "sign",
-        }
+    fn switching(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, switching_of)
     }
 
     /// The boundary-layer thickness Phi, or None for sign switching.
     #[getter]
-    fn phi(&self) -> Option<f64> {
-        match self.inner.config().switching {
+    fn phi(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| match c.switching {
             Switching::Saturation { phi } => Some(phi),
             Switching::Sign => None,
-        }
+        })
     }
 
     /// True for the adaptive chi^ (eq. 22), False for a fixed chi.
     #[getter]
-    fn adaptive(&self) -> bool {
-        matches!(self.inner.config().adaptation, Adaptation::Adaptive { .. })
+    fn adaptive(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| matches!(c.adaptation, Adaptation::Adaptive { .. }))
     }
 
     /// The adaptation rate psi, or None for a fixed chi.
     #[getter]
-    fn psi(&self) -> Option<f64> {
-        match self.inner.config().adaptation {
+    fn psi(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| match c.adaptation {
             Adaptation::Adaptive { psi, .. } => Some(psi),
             Adaptation::Fixed { .. } => None,
-        }
+        })
     }
 
     /// The initial estimate chi^(0), or None for a fixed chi.
     #[getter]
-    fn chi_hat0(&self) -> Option<f64> {
-        match self.inner.config().adaptation {
+    fn chi_hat0(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| match c.adaptation {
             Adaptation::Adaptive { chi_hat0, .. } => Some(chi_hat0),
             Adaptation::Fixed { .. } => None,
-        }
+        })
     }
 
     /// The fixed switching gain chi, or None when adaptive.
     #[getter]
-    fn chi(&self) -> Option<f64> {
-        match self.inner.config().adaptation {
+    fn chi(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| match c.adaptation {
             Adaptation::Fixed { chi } => Some(chi),
             Adaptation::Adaptive { .. } => None,
-        }
+        })
     }
 
     /// The dead zone of the adaptation (0: none), or None for a fixed chi.
     #[getter]
-    fn dead_zone(&self) -> Option<f64> {
-        self.guard().map(|g| g.dead_zone)
+    fn dead_zone(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| guard(c).map(|g| g.dead_zone))
     }
 
     /// The leakage rho of the adaptation, 1/s (0: none), or None for a fixed chi.
     #[getter]
-    fn leakage(&self) -> Option<f64> {
-        self.guard().map(|g| g.leakage)
+    fn leakage(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| guard(c).map(|g| g.leakage))
     }
 
     /// The upper bound on chi^, or None (no bound, or a fixed chi).
     #[getter]
-    fn chi_hat_max(&self) -> Option<f64> {
-        self.guard().and_then(|g| g.max)
+    fn chi_hat_max(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| guard(c).and_then(|g| g.max))
     }
 
     /// u(0), the control before the first step.
     #[getter]
-    fn u0(&self) -> f64 {
-        self.inner.config().u0
+    fn u0(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| c.u0)
     }
 
     /// The bound u_max on |u|, or None.
     #[getter]
-    fn output_limit(&self) -> Option<f64> {
-        self.inner.config().output_limit
+    fn output_limit(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| c.output_limit)
     }
 
-    /// A step fails where |b(x, t)| < min_input_gain.
+    /// A step fails where |b(x, t)| < min_input_gain (N channels: where an LU pivot of B is below
+    /// the largest of the channels').
     #[getter]
-    fn min_input_gain(&self) -> f64 {
-        self.inner.config().min_input_gain
+    fn min_input_gain(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| c.min_input_gain)
     }
 
     fn __repr__(&self) -> String {
-        let s = self.inner.state();
         let show = |v: Option<f64>| v.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"));
+        let c = match &self.inner {
+            Channels::Scalar(c) => c,
+            Channels::Multi(m) => {
+                let states = m.states();
+                let list = |f: fn(&State<f64>) -> f64| -> Vec<f64> { states.iter().map(f).collect() };
+                return format!(
+                    "Controller(channels={}, u={:?}, integral_s={:?}, chi_hat={:?}, elapsed={})",
+                    m.channels(),
+                    list(|s| s.u),
+                    list(|s| s.integral_s),
+                    list(|s| s.chi_hat),
+                    show(m.elapsed()),
+                );
+            }
+        };
+        let (config, s, g) = (c.config(), c.state(), guard(c.config()));
         format!(
             "Controller(terminal_time={:?}, switching='{}', adaptive={}, chi_hat_max={}, leakage={}, u={:?}, integral_s={:?}, chi_hat={:?}, elapsed={})",
-            self.terminal_time(),
-            self.switching(),
-            if self.adaptive() { "True" } else { "False" },
-            show(self.chi_hat_max()),
-            show(self.leakage()),
+            config.terminal_time,
+            switching_of(config),
+            if g.is_some() { "True" } else { "False" },
+            show(g.and_then(|g| g.max)),
+            show(g.map(|g| g.leakage)),
             s.u,
             s.integral_s,
             s.chi_hat,
@@ -393,9 +517,14 @@ impl PyController {
 }
 
 impl Pickle for PyController {
-    /// (configuration, (u, int(s), chi^), fit or None), restored by `Controller::from_parts`.
+    /// Scalar: (configuration, (u, int(s), chi^), fit or None), restored by
+    /// `Controller::from_parts`. N channels: the lists of [`Saved`] (what a `MultiController`
+    /// pickled), restored by `MultiController::from_parts`.
     fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        let c = object.borrow().inner;
+        let c = match &object.borrow().inner {
+            Channels::Scalar(c) => *c,
+            Channels::Multi(m) => return m.saved().into_bound_py_any(object.py()),
+        };
         let s = c.state();
         let fit = c.fit().map(|f| crate::pickle::fit_state(&f));
         (crate::pickle::config_state(c.config()), (s.u, s.integral_s, s.chi_hat), fit)
@@ -403,23 +532,35 @@ impl Pickle for PyController {
     }
 
     fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        type Saved = (ConfigState, (f64, f64, f64), Option<(TerminalState, ClockState)>);
-        let (config, (u, integral_s, chi_hat), fit): Saved = state.extract()?;
+        type Scalar = (ConfigState, (f64, f64, f64), Option<(TerminalState, ClockState)>);
+        if let Ok(saved) = state.extract::<Saved>() {
+            return crate::pickle::object(
+                py,
+                Self { inner: Channels::Multi(AnyController::restored(saved)?) },
+            );
+        }
+        let (config, (u, integral_s, chi_hat), fit): Scalar = state.extract()?;
         let config = crate::pickle::config_from(config)?;
         let fit = fit.map(|f| crate::pickle::fit_from(f, config.terminal_time)).transpose()?;
         let inner =
             Controller::from_parts(config, State { u, integral_s, chi_hat }, fit).map_err(core_error)?;
-        crate::pickle::object(py, Self { inner })
+        crate::pickle::object(py, Self { inner: Channels::Scalar(inner) })
     }
 }
 
-impl PyController {
-    /// The drift remedies of an adaptive controller.
-    fn guard(&self) -> Option<DriftGuard<f64>> {
-        match self.inner.config().adaptation {
-            Adaptation::Adaptive { guard, .. } => Some(guard),
-            Adaptation::Fixed { .. } => None,
-        }
+/// The drift remedies of an adaptive controller.
+fn guard(config: &Config<f64>) -> Option<DriftGuard<f64>> {
+    match config.adaptation {
+        Adaptation::Adaptive { guard, .. } => Some(guard),
+        Adaptation::Fixed { .. } => None,
+    }
+}
+
+/// "saturation" (eq. 28) or "sign" (eq. 13).
+fn switching_of(config: &Config<f64>) -> &'static str {
+    match config.switching {
+        Switching::Saturation { .. } => "saturation",
+        Switching::Sign => "sign",
     }
 }
 
@@ -472,172 +613,5 @@ impl ControllerState {
             "ControllerState(u={:?}, integral_s={:?}, chi_hat={:?})",
             self.u, self.integral_s, self.chi_hat
         )
-    }
-}
-
-/// Everything one controller step computed: u and the intermediates a user plots or debugs.
-#[pyclass(name = "StepOutput", module = "dsmc", frozen, get_all)]
-#[derive(Clone, Copy)]
-pub struct StepOutput {
-    /// The control to hold until the next step: u(t + dt), clamped to the output limit.
-    u: f64,
-    /// u' as integrated: the law (13), or 0 while the output limit holds u.
-    u_dot: f64,
-    /// Part of u' that cancels the nominal dynamics: -(kd g2 b)^-1 (kp s'_n + ki s + kd s''_n).
-    u_dot_equivalent: f64,
-    /// Part of u' from the reaching law: -(kd g2 b)^-1 (kappa |sigma|^eta sgn(sigma) + gamma sigma).
-    u_dot_reaching: f64,
-    /// Part of u' from the switching term: -(kd g2 b)^-1 chi sw(sigma).
-    u_dot_switching: f64,
-    /// Tracking error e = x1 - x1d.
-    e: f64,
-    /// Tracking error rate e' = x2 - x1d'.
-    e_dot: f64,
-    /// The acceleration x2' used: measured, or the nominal f + b u.
-    acceleration: f64,
-    /// The terminal function l(t) (eq. 7).
-    l: f64,
-    /// l'(t).
-    l_dot: f64,
-    /// l''(t).
-    l_ddot: f64,
-    /// l'''(t).
-    l_dddot: f64,
-    /// Dynamic sliding surface s (eq. 4).
-    s: f64,
-    /// Its derivative s' (eq. 16).
-    s_dot: f64,
-    /// PID sliding manifold sigma (eq. 11).
-    sigma: f64,
-    /// The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update.
-    chi_hat: f64,
-    /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound); 0 for a fixed chi or
-    /// while the output limit holds u.
-    chi_hat_dot: f64,
-    /// True while the output limit holds u (anti-windup active).
-    saturated: bool,
-}
-
-impl From<Output<f64>> for StepOutput {
-    fn from(o: Output<f64>) -> Self {
-        Self {
-            u: o.u,
-            u_dot: o.u_dot,
-            u_dot_equivalent: o.u_dot_equivalent,
-            u_dot_reaching: o.u_dot_reaching,
-            u_dot_switching: o.u_dot_switching,
-            e: o.e,
-            e_dot: o.e_dot,
-            acceleration: o.acceleration,
-            l: o.terminal.l,
-            l_dot: o.terminal.l1,
-            l_ddot: o.terminal.l2,
-            l_dddot: o.terminal.l3,
-            s: o.s,
-            s_dot: o.s_dot,
-            sigma: o.sigma,
-            chi_hat: o.chi_hat,
-            chi_hat_dot: o.chi_hat_dot,
-            saturated: o.saturated,
-        }
-    }
-}
-
-#[pymethods]
-impl StepOutput {
-    /// Pickling (and copy.copy, copy.deepcopy): the state as plain data, checked on restore.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        crate::pickle::reduce(slf)
-    }
-
-    /// The fields as a dict {name: value}.
-    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        for (name, value) in self.numbers() {
-            dict.set_item(name, value)?;
-        }
-        dict.set_item("saturated", self.saturated)?;
-        Ok(dict)
-    }
-
-    fn __repr__(&self) -> String {
-        let fields: Vec<String> =
-            self.numbers().iter().map(|(name, value)| format!("{name}={value:?}")).collect();
-        let saturated = if self.saturated { "True" } else { "False" };
-        format!("StepOutput({}, saturated={saturated})", fields.join(", "))
-    }
-}
-
-crate::pickle::pickle_record!(
-    StepOutput,
-    [
-        u,
-        u_dot,
-        u_dot_equivalent,
-        u_dot_reaching,
-        u_dot_switching,
-        e,
-        e_dot,
-        acceleration,
-        l,
-        l_dot,
-        l_ddot,
-        l_dddot,
-        s,
-        s_dot,
-        sigma,
-        chi_hat,
-        chi_hat_dot,
-        saturated,
-    ]
-);
-
-impl StepOutput {
-    /// The core's output these fields hold.
-    pub fn output(&self) -> Output<f64> {
-        Output {
-            u: self.u,
-            u_dot: self.u_dot,
-            u_dot_equivalent: self.u_dot_equivalent,
-            u_dot_reaching: self.u_dot_reaching,
-            u_dot_switching: self.u_dot_switching,
-            e: self.e,
-            e_dot: self.e_dot,
-            acceleration: self.acceleration,
-            terminal: dsmc_core::TerminalValues {
-                l: self.l,
-                l1: self.l_dot,
-                l2: self.l_ddot,
-                l3: self.l_dddot,
-            },
-            s: self.s,
-            s_dot: self.s_dot,
-            sigma: self.sigma,
-            chi_hat: self.chi_hat,
-            chi_hat_dot: self.chi_hat_dot,
-            saturated: self.saturated,
-        }
-    }
-
-    fn numbers(&self) -> [(&'static str, f64); 17] {
-        [
-            ("u", self.u),
-            ("u_dot", self.u_dot),
-            ("u_dot_equivalent", self.u_dot_equivalent),
-            ("u_dot_reaching", self.u_dot_reaching),
-            ("u_dot_switching", self.u_dot_switching),
-            ("e", self.e),
-            ("e_dot", self.e_dot),
-            ("acceleration", self.acceleration),
-            ("l", self.l),
-            ("l_dot", self.l_dot),
-            ("l_ddot", self.l_ddot),
-            ("l_dddot", self.l_dddot),
-            ("s", self.s),
-            ("s_dot", self.s_dot),
-            ("sigma", self.sigma),
-            ("chi_hat", self.chi_hat),
-            ("chi_hat_dot", self.chi_hat_dot),
-        ]
     }
 }

@@ -93,6 +93,11 @@ pub fn channels_error(argument: &str, expected: usize, got: usize) -> PyErr {
     DsmcError::new_err(format!("{argument} has {got} channel(s), the controller {expected}"))
 }
 
+/// The one error for a feature the core has for one channel only: `what` for N channels.
+pub fn one_channel(what: &str, n: usize) -> PyErr {
+    DsmcError::new_err(format!("{what} supports one channel; N = {n} given"))
+}
+
 /// A channel count the binding is not built for (see `multi::CHANNELS`).
 pub fn unsupported_channels(argument: &str, got: usize) -> PyErr {
     DsmcError::new_err(format!(

@@ -13,7 +13,7 @@ use dsmc_core::{
 use pyo3::prelude::*;
 
 use crate::baselines::{PyPid, PySmc, PySuperTwisting};
-use crate::controller::PyController;
+use crate::controller::{Channels, PyController};
 use crate::errors::type_error;
 
 /// What the functions accept as a controller, in the words of their errors.
@@ -38,7 +38,7 @@ impl Law {
     /// A copy of the controller `obj` holds, or a DsmcTypeError naming `argument`.
     pub fn of(obj: &Bound<'_, PyAny>, argument: &str) -> PyResult<Self> {
         if let Ok(c) = obj.cast::<PyController>() {
-            return Ok(Self::Paper(c.borrow().inner));
+            return Ok(Self::Paper(*c.borrow().scalar(argument)?));
         }
         if let Ok(c) = obj.cast::<PySmc>() {
             return Ok(Self::Smc(c.borrow().inner));
@@ -56,7 +56,7 @@ impl Law {
     /// [`Law::of`]), holding this law's state: `like` itself is not changed.
     pub fn to_object(self, py: Python<'_>, like: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         Ok(match self {
-            Self::Paper(c) => Py::new(py, PyController { inner: c })?.into_any(),
+            Self::Paper(c) => Py::new(py, PyController { inner: Channels::Scalar(c) })?.into_any(),
             Self::Smc(c) => Py::new(py, like.cast::<PySmc>()?.borrow().with(c))?.into_any(),
             Self::SuperTwisting(c) => {
                 Py::new(py, like.cast::<PySuperTwisting>()?.borrow().with(c))?.into_any()

@@ -14,11 +14,65 @@ mod laws;
 mod metrics;
 mod multi;
 mod noise;
+mod output;
 mod pickle;
 mod plant;
 mod reference;
 mod simulate;
 mod studies;
+
+use pyo3::PyClass;
+use pyo3::prelude::*;
+
+use crate::pickle::{Pickle, Restore, restored};
+
+/// Rebuilds a pickled dsmc object from its class name and state (what `__reduce__` gives). The
+/// N-channel classes folded into the scalar ones (MultiController, MultiStepOutput,
+/// MultiSimulation) keep their names here, so that their old pickles still load.
+#[pyfunction]
+pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    use crate::baselines::{PyPid, PySmc, PySuperTwisting};
+    use crate::controller::{ControllerState, PyController};
+    use crate::multi::{arm, model, pendulums};
+    use crate::output::StepOutput;
+    use crate::simulate::Simulation;
+    use crate::{estimator, gains, metrics, noise, plant, reference};
+    macro_rules! classes {
+        ($($class:ty),* $(,)?) => {
+            [$((<$class as PyClass>::NAME, <$class as Pickle>::restore as Restore)),*]
+        };
+    }
+    let classes = classes!(
+        PyController,
+        ControllerState,
+        StepOutput,
+        PySmc,
+        PySuperTwisting,
+        PyPid,
+        estimator::PyEstimator,
+        gains::PyGains,
+        metrics::PyMetrics,
+        noise::PyMeasurementNoise,
+        plant::PyModel,
+        plant::PyDisturbance,
+        plant::PyInvertedPendulum,
+        reference::PySine,
+        Simulation,
+        arm::PyArmDisturbance,
+        arm::PyTwoLinkArm,
+        model::PyMultiModel,
+        pendulums::PyDecoupledPendulums,
+    );
+    let folded: [(&str, Restore); 3] = [
+        ("MultiController", <PyController as Pickle>::restore),
+        ("MultiStepOutput", <StepOutput as Pickle>::restore),
+        ("MultiSimulation", crate::simulate::restore_multi_simulation),
+    ];
+    match classes.iter().chain(&folded).find(|(class, _)| *class == name) {
+        Some((class, restore)) => restored(py, class, *restore, state),
+        None => Err(errors::value_error(format!("cannot unpickle a {name:?}: not a dsmc class"))),
+    }
+}
 
 /// The compiled core of the dsmc package (import from `dsmc`, not from here).
 #[pyo3::pymodule]
@@ -26,11 +80,13 @@ mod _dsmc {
     use pyo3::prelude::*;
 
     #[pymodule_export]
+    use crate::_restore;
+    #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
     use crate::bench::_core_study_seconds;
     #[pymodule_export]
-    use crate::controller::{ControllerState, PyController, StepOutput};
+    use crate::controller::{ControllerState, PyController};
     #[pymodule_export]
     use crate::estimator::PyEstimator;
     #[pymodule_export]
@@ -40,17 +96,13 @@ mod _dsmc {
     #[pymodule_export]
     use crate::multi::arm::{PyArmDisturbance, PyTwoLinkArm};
     #[pymodule_export]
-    use crate::multi::controller::{MultiStepOutput, PyMultiController};
-    #[pymodule_export]
     use crate::multi::model::PyMultiModel;
     #[pymodule_export]
     use crate::multi::pendulums::PyDecoupledPendulums;
     #[pymodule_export]
-    use crate::multi::simulate::{MultiSimulation, simulate_multi};
-    #[pymodule_export]
     use crate::noise::PyMeasurementNoise;
     #[pymodule_export]
-    use crate::pickle::_restore;
+    use crate::output::StepOutput;
     #[pymodule_export]
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]

@@ -162,56 +162,24 @@ pub fn fit_from((c, clock): (TerminalState, ClockState), terminal_time: f64) -> 
     Ok(Fit { terminal: terminal_from(c, terminal_time)?, clock: clock_from(clock)? })
 }
 
-/// The object of class `T` from `state`, any failure a DsmcError naming the class.
-fn restored<T: Pickle>(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    let object = T::restore(py, state).map_err(|error| {
+/// How a class is rebuilt from its pickled state ([`Pickle::restore`], or a conversion of an
+/// older format).
+pub type Restore = for<'py> fn(Python<'py>, &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>>;
+
+/// The object `restore` rebuilds from `state`, any failure a DsmcError naming the class `name`.
+pub fn restored(
+    py: Python<'_>,
+    name: &str,
+    restore: Restore,
+    state: &Bound<'_, PyAny>,
+) -> PyResult<Py<PyAny>> {
+    let object = restore(py, state).map_err(|error| {
         let why = if error.is_instance_of::<DsmcError>(py) {
             error.value(py).to_string()
         } else {
-            format!("not the state of a {} ({error})", T::NAME)
+            format!("not the state of a {name} ({error})")
         };
-        value_error(format!("cannot unpickle a {}: {why}", T::NAME))
+        value_error(format!("cannot unpickle a {name}: {why}"))
     })?;
     Ok(object.unbind())
-}
-
-/// Rebuilds a pickled dsmc object from its class name and state (what `__reduce__` gives).
-#[pyfunction]
-pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    use crate::baselines::{PyPid, PySmc, PySuperTwisting};
-    use crate::controller::{ControllerState, PyController, StepOutput};
-    use crate::multi::{arm, controller, model, pendulums, simulate};
-    use crate::{estimator, gains, metrics, noise, plant, reference};
-    macro_rules! by_name {
-        ($($class:ty),* $(,)?) => {
-            $(if name == <$class as PyClass>::NAME {
-                return restored::<$class>(py, state);
-            })*
-        };
-    }
-    by_name!(
-        PyController,
-        ControllerState,
-        StepOutput,
-        PySmc,
-        PySuperTwisting,
-        PyPid,
-        estimator::PyEstimator,
-        gains::PyGains,
-        metrics::PyMetrics,
-        noise::PyMeasurementNoise,
-        plant::PyModel,
-        plant::PyDisturbance,
-        plant::PyInvertedPendulum,
-        reference::PySine,
-        crate::simulate::Simulation,
-        arm::PyArmDisturbance,
-        arm::PyTwoLinkArm,
-        controller::PyMultiController,
-        controller::MultiStepOutput,
-        model::PyMultiModel,
-        pendulums::PyDecoupledPendulums,
-        simulate::MultiSimulation,
-    );
-    Err(value_error(format!("cannot unpickle a {name:?}: not a dsmc class")))
 }

@@ -2,14 +2,16 @@
 
 use dsmc_core::metrics::{Accumulator, Metrics, MetricsOptions};
 use dsmc_core::{AccelerationSource, InvertedPendulum, Mode, Plant, Reference, Sample, SimConfig, SimError};
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArray1, PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
+use crate::controller::{Channels, PyController};
 use crate::convert::{integer, number, optional_integer, optional_number};
 use crate::errors::{
-    choice_error, conflict_error, core_error, internal_error, memory_error, type_error, value_error,
+    choice_error, conflict_error, core_error, internal_error, memory_error, one_channel, type_error,
+    value_error,
 };
 use crate::estimator::PyEstimator;
 use crate::interrupt::Watch;
@@ -41,7 +43,9 @@ pub const SIGNALS: [(&str, usize); 18] = [
 ];
 
 /// The recorded signals of a simulation, one entry per sample (`steps + 1` samples), as NumPy
-/// arrays handed over from Rust without a copy; a signal not asked for in `record` is None. Also
+/// arrays handed over from Rust without a copy; a signal not asked for in `record` is None. The
+/// shapes below are the scalar controller's; with N channels each signal has a channel axis:
+/// x (n, 2, N), u and the others (n, N), reference and terminal (n, N, 4). Also
 /// the controller as the run left it (`controller`, a new object: the one passed in is unchanged)
 /// and the run's settings (`settings`), which the plots label themselves from.
 #[pyclass(name = "Simulation", module = "dsmc", frozen, get_all)]
@@ -49,39 +53,39 @@ pub struct Simulation {
     /// Time, s.
     t: Py<PyArray1<f64>>,
     /// Plant state (x1, x2), shape (n, 2).
-    x: Option<Py<PyArray2<f64>>>,
+    x: Option<Py<PyArrayDyn<f64>>>,
     /// The control: u(t) in continuous mode; in sampled mode the value held over [t, t + dt].
-    u: Option<Py<PyArray1<f64>>>,
+    u: Option<Py<PyArrayDyn<f64>>>,
     /// u' (the law (13), or 0 while the output limit holds u).
-    u_dot: Option<Py<PyArray1<f64>>>,
+    u_dot: Option<Py<PyArrayDyn<f64>>>,
     /// Part of u' that cancels the nominal dynamics.
-    u_dot_equivalent: Option<Py<PyArray1<f64>>>,
+    u_dot_equivalent: Option<Py<PyArrayDyn<f64>>>,
     /// Part of u' from the reaching law.
-    u_dot_reaching: Option<Py<PyArray1<f64>>>,
+    u_dot_reaching: Option<Py<PyArrayDyn<f64>>>,
     /// Part of u' from the switching term.
-    u_dot_switching: Option<Py<PyArray1<f64>>>,
+    u_dot_switching: Option<Py<PyArrayDyn<f64>>>,
     /// Tracking error e = x1 - x1d, as the controller measured it.
-    e: Option<Py<PyArray1<f64>>>,
+    e: Option<Py<PyArrayDyn<f64>>>,
     /// Tracking error rate e' = x2 - x1d', as the controller measured or estimated it.
-    e_dot: Option<Py<PyArray1<f64>>>,
+    e_dot: Option<Py<PyArrayDyn<f64>>>,
     /// The acceleration x2' the controller used (measured, nominal or estimated).
-    acceleration: Option<Py<PyArray1<f64>>>,
+    acceleration: Option<Py<PyArrayDyn<f64>>>,
     /// Dynamic sliding surface s (eq. 4).
-    s: Option<Py<PyArray1<f64>>>,
+    s: Option<Py<PyArrayDyn<f64>>>,
     /// s' (eq. 16).
-    s_dot: Option<Py<PyArray1<f64>>>,
+    s_dot: Option<Py<PyArrayDyn<f64>>>,
     /// PID sliding manifold sigma (eq. 11).
-    sigma: Option<Py<PyArray1<f64>>>,
+    sigma: Option<Py<PyArrayDyn<f64>>>,
     /// The switching gain chi^ (or the fixed chi).
-    chi_hat: Option<Py<PyArray1<f64>>>,
+    chi_hat: Option<Py<PyArrayDyn<f64>>>,
     /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound).
-    chi_hat_dot: Option<Py<PyArray1<f64>>>,
+    chi_hat_dot: Option<Py<PyArrayDyn<f64>>>,
     /// True where the output limit held u.
-    saturated: Option<Py<PyArray1<bool>>>,
+    saturated: Option<Py<PyArrayDyn<bool>>>,
     /// The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4).
-    reference: Option<Py<PyArray2<f64>>>,
+    reference: Option<Py<PyArrayDyn<f64>>>,
     /// The terminal function (l, l', l'', l'''), shape (n, 4) (eq. 7).
-    terminal: Option<Py<PyArray2<f64>>>,
+    terminal: Option<Py<PyArrayDyn<f64>>>,
     /// The controller as the run left it (a new object of the class passed in).
     controller: Py<PyAny>,
     /// The settings of the run: mode, dt, horizon, t0, acceleration, plant_substeps, and the
@@ -101,11 +105,34 @@ impl Simulation {
 
     /// The number of samples.
     fn __len__(&self, py: Python<'_>) -> usize {
-        numpy::PyUntypedArrayMethods::len(self.t.bind(py))
+        self.t.bind(py).len()
+    }
+
+    /// The number of channels N, or None for the scalar controller's run (or when no signal with a
+    /// channel axis was recorded).
+    #[getter]
+    fn channels(&self, py: Python<'_>) -> Option<usize> {
+        let u = self.u.as_ref().or(self.e.as_ref()).or(self.sigma.as_ref())?.bind(py);
+        (u.ndim() == 2).then(|| u.shape()[1])
+    }
+
+    /// The positions x1 = x[:, 0], shape (n,) or (n, N); None when x was not recorded.
+    #[getter]
+    fn x1<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.x.as_ref().map(|x| x.bind(py).get_item((pyo3::types::PySlice::full(py), 0))).transpose()
+    }
+
+    /// The velocities x2 = x[:, 1], shape (n,) or (n, N); None when x was not recorded.
+    #[getter]
+    fn x2<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.x.as_ref().map(|x| x.bind(py).get_item((pyo3::types::PySlice::full(py), 1))).transpose()
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
-        format!("Simulation({} samples)", self.__len__(py))
+        match self.channels(py) {
+            Some(n) => format!("Simulation({} samples, {n} channels)", self.__len__(py)),
+            None => format!("Simulation({} samples)", self.__len__(py)),
+        }
     }
 }
 
@@ -166,9 +193,10 @@ impl Selection {
     }
 }
 
-/// The signals as they are recorded, one `Vec` per array (empty for a signal not chosen).
+/// The signals as they are recorded, one `Vec` per array (empty for a signal not chosen), row-major
+/// (sample, channel, component).
 #[derive(Default)]
-struct Columns {
+pub struct Columns {
     t: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
@@ -188,6 +216,8 @@ struct Columns {
     reference: Vec<f64>,
     terminal: Vec<f64>,
     chosen: Option<Selection>,
+    /// None for the scalar controller, else N.
+    channels: Option<usize>,
 }
 
 /// Reserves `n` entries, or the MemoryError that names the size and the settings behind it.
@@ -210,10 +240,12 @@ fn available_memory() -> Option<usize> {
 }
 
 impl Columns {
-    /// Room for `n` samples of the chosen signals. An allocation the machine cannot give (more
-    /// than its available memory, or refused) is a MemoryError, before anything runs.
-    fn with_capacity(n: usize, chosen: Selection) -> PyResult<Self> {
-        let bytes = n.saturating_mul(chosen.bytes_per_sample());
+    /// Room for `n` samples of the chosen signals of one channel (`channels` None) or N. An
+    /// allocation the machine cannot give (more than its available memory, or refused) is a
+    /// MemoryError, before anything runs.
+    pub fn with_capacity(n: usize, chosen: Selection, channels: Option<usize>) -> PyResult<Self> {
+        let per = channels.unwrap_or(1);
+        let bytes = n.saturating_mul(chosen.bytes_per_sample()).saturating_mul(per);
         if available_memory().is_some_and(|free| bytes > free) {
             return Err(memory_error(
                 "recording the simulation",
@@ -223,17 +255,18 @@ impl Columns {
                 ),
             ));
         }
-        let mut c = Self { chosen: Some(chosen), ..Self::default() };
+        let mut c = Self { chosen: Some(chosen), channels, ..Self::default() };
         reserve(&mut c.t, n, n)?;
+        let m = n.saturating_mul(per);
         macro_rules! room {
             ($($field:ident: $k:expr),+) => {
-                $(if chosen.has(stringify!($field)) { reserve(&mut c.$field, $k * n, n)?; })+
+                $(if chosen.has(stringify!($field)) { reserve(&mut c.$field, m.saturating_mul($k), n)?; })+
             };
         }
         room!(x: 2, u: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
               acceleration: 1, s: 1, s_dot: 1, sigma: 1, chi_hat: 1, chi_hat_dot: 1, reference: 4, terminal: 4);
         if chosen.has("saturated") {
-            reserve(&mut c.saturated, n, n)?;
+            reserve(&mut c.saturated, m, n)?;
         }
         Ok(c)
     }
@@ -241,8 +274,27 @@ impl Columns {
     /// Appends one sample; a column with no room reserved was not chosen and stays empty.
     #[inline(always)]
     fn push(&mut self, p: &Sample<f64>) {
-        let o = &p.output;
         self.t.push(p.t);
+        if self.x.capacity() > self.x.len() {
+            self.x.extend([p.x1, p.x2]);
+        }
+        self.push_output(&p.output, &p.reference);
+    }
+
+    /// Appends one sample of N channels.
+    pub fn push_channels<const N: usize>(&mut self, p: &dsmc_core::MultiSample<f64, N>) {
+        self.t.push(p.t);
+        if self.x.capacity() > self.x.len() {
+            self.x.extend(p.x1.iter().chain(p.x2.iter()));
+        }
+        for (o, r) in p.outputs.iter().zip(&p.reference) {
+            self.push_output(o, r);
+        }
+    }
+
+    /// Appends one channel's output and reference.
+    #[inline(always)]
+    fn push_output(&mut self, o: &dsmc_core::Output<f64>, r: &dsmc_core::ReferenceValues<f64>) {
         // Pushing within the reserved capacity never reallocates; an unchosen column has none.
         macro_rules! put {
             ($field:ident, $value:expr) => {
@@ -250,9 +302,6 @@ impl Columns {
                     self.$field.push($value);
                 }
             };
-        }
-        if self.x.capacity() > self.x.len() {
-            self.x.extend([p.x1, p.x2]);
         }
         put!(u, o.u);
         put!(u_dot, o.u_dot);
@@ -269,7 +318,6 @@ impl Columns {
         put!(chi_hat_dot, o.chi_hat_dot);
         put!(saturated, o.saturated);
         if self.reference.capacity() > self.reference.len() {
-            let r = &p.reference;
             self.reference.extend([r.r, r.r1, r.r2, r.r3]);
         }
         if self.terminal.capacity() > self.terminal.len() {
@@ -278,7 +326,9 @@ impl Columns {
         }
     }
 
-    fn into_simulation(
+    /// The Simulation of these columns, each of shape (n,) or (n, k) for one channel, (n, N) or
+    /// (n, N, k) for N (the state x (n, 2, N), as x0 is (2, N)).
+    pub fn into_simulation(
         self,
         py: Python<'_>,
         controller: Py<PyAny>,
@@ -286,39 +336,55 @@ impl Columns {
         windows: Option<Py<PyDict>>,
     ) -> PyResult<Simulation> {
         let chosen = self.chosen.unwrap_or_else(Selection::all);
-        let n = self.t.len();
-        let one = |name: &str, v: Vec<f64>| chosen.has(name).then(|| v.into_pyarray(py).unbind());
-        let matrix = |name: &str, v: Vec<f64>, columns: usize| -> PyResult<Option<Py<PyArray2<f64>>>> {
-            if !chosen.has(name) {
-                return Ok(None);
+        let (n, channels) = (self.t.len(), self.channels);
+        let shape = |k: usize, channel_first: bool| -> Vec<usize> {
+            match (channels, k) {
+                (None, 1) => vec![n],
+                (None, k) => vec![n, k],
+                (Some(c), 1) => vec![n, c],
+                (Some(c), k) if channel_first => vec![n, c, k],
+                (Some(c), k) => vec![n, k, c],
             }
-            let array = Array2::from_shape_vec((n, columns), v).map_err(internal_error)?;
-            Ok(Some(array.into_pyarray(py).unbind()))
         };
+        let one = |name: &str, v: Vec<f64>| array(py, chosen.has(name), &shape(1, true), v);
         Ok(Simulation {
-            x: matrix("x", self.x, 2)?,
-            reference: matrix("reference", self.reference, 4)?,
-            terminal: matrix("terminal", self.terminal, 4)?,
-            u: one("u", self.u),
-            u_dot: one("u_dot", self.u_dot),
-            u_dot_equivalent: one("u_dot_equivalent", self.u_dot_equivalent),
-            u_dot_reaching: one("u_dot_reaching", self.u_dot_reaching),
-            u_dot_switching: one("u_dot_switching", self.u_dot_switching),
-            e: one("e", self.e),
-            e_dot: one("e_dot", self.e_dot),
-            acceleration: one("acceleration", self.acceleration),
-            s: one("s", self.s),
-            s_dot: one("s_dot", self.s_dot),
-            sigma: one("sigma", self.sigma),
-            chi_hat: one("chi_hat", self.chi_hat),
-            chi_hat_dot: one("chi_hat_dot", self.chi_hat_dot),
-            saturated: chosen.has("saturated").then(|| self.saturated.into_pyarray(py).unbind()),
+            x: array(py, chosen.has("x"), &shape(2, false), self.x)?,
+            reference: array(py, chosen.has("reference"), &shape(4, true), self.reference)?,
+            terminal: array(py, chosen.has("terminal"), &shape(4, true), self.terminal)?,
+            u: one("u", self.u)?,
+            u_dot: one("u_dot", self.u_dot)?,
+            u_dot_equivalent: one("u_dot_equivalent", self.u_dot_equivalent)?,
+            u_dot_reaching: one("u_dot_reaching", self.u_dot_reaching)?,
+            u_dot_switching: one("u_dot_switching", self.u_dot_switching)?,
+            e: one("e", self.e)?,
+            e_dot: one("e_dot", self.e_dot)?,
+            acceleration: one("acceleration", self.acceleration)?,
+            s: one("s", self.s)?,
+            s_dot: one("s_dot", self.s_dot)?,
+            sigma: one("sigma", self.sigma)?,
+            chi_hat: one("chi_hat", self.chi_hat)?,
+            chi_hat_dot: one("chi_hat_dot", self.chi_hat_dot)?,
+            saturated: array(py, chosen.has("saturated"), &shape(1, true), self.saturated)?,
             t: self.t.into_pyarray(py).unbind(),
             controller,
             settings,
             windows,
         })
     }
+}
+
+/// `v` as a NumPy array of `shape` when `chosen`, else None.
+fn array<T: numpy::Element>(
+    py: Python<'_>,
+    chosen: bool,
+    shape: &[usize],
+    v: Vec<T>,
+) -> PyResult<Option<Py<PyArrayDyn<T>>>> {
+    if !chosen {
+        return Ok(None);
+    }
+    let array = ArrayD::from_shape_vec(IxDyn(shape), v).map_err(internal_error)?;
+    Ok(Some(array.into_pyarray(py).unbind()))
 }
 
 /// The keywords of `simulate` (and `sweep`) that set up the run, parsed and checked.
@@ -587,6 +653,13 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// metrics of `metrics` (on the true error x1 - x1d and u, options `after`, `band`, `cutoff_hz`)
 /// of each window (t0 + k L, t0 + (k + 1) L], over every sample, and the largest chi^ in each.
 ///
+/// N channels (a Controller with `channels`): `plant` a TwoLinkArm or a DecoupledPendulums (the
+/// loop then runs without the GIL when the references are built in too), or a Python object with
+/// model(t, x) -> Model and acceleration(t, x, u) -> N numbers (x a (2, N) array, u an (N,)
+/// array); `x0` of shape (2, N); `reference` per channel as a sequence of N, or one for every
+/// channel; the signals get a channel axis. noise, estimator, warmup and windows support one
+/// channel only (a DsmcError saying so).
+///
 /// Errors, each leaving every object as it was: DsmcError for invalid settings or a run that
 /// failed (the step and time it stopped at, and a divergence named as such), the exception a
 /// Python plant or reference raised, KeyboardInterrupt on Ctrl-C (checked every 50 ms),
@@ -617,15 +690,31 @@ pub fn simulate(
     cutoff_hz: Option<&Bound<'_, PyAny>>,
     check_model: bool,
 ) -> PyResult<Simulation> {
+    let every =
+        optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
+    if let Ok(c) = controller.cast::<PyController>()
+        && let Channels::Multi(m) = c.borrow().inner
+    {
+        let one_only = [("noise", noise), ("estimator", estimator), ("warmup", warmup), ("windows", windows)];
+        if let Some((name, _)) = one_only.iter().find(|(_, v)| v.is_some_and(|v| !v.is_none())) {
+            return Err(one_channel(&format!("simulate's {name}="), m.channels()));
+        }
+        let config = run_args(horizon, dt, mode, acceleration, plant_substeps, t0, None, None, None)?.config;
+        let columns =
+            Columns::with_capacity(config.steps / every + 1, Selection::of(record)?, Some(m.channels()))?;
+        let settings = settings(py, &config, plant, reference, controller, None, None)?;
+        let (finished, columns) =
+            crate::multi::simulate::simulate(py, &m, plant, reference, x0, &config, columns, every)?;
+        let controller = Py::new(py, PyController { inner: Channels::Multi(finished) })?.into_any();
+        return columns.into_simulation(py, controller, settings.unbind(), None);
+    }
     let law = Law::of(controller, "controller")?;
     let x0 = state(x0, "x0")?;
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, t0, noise, estimator, warmup)?;
     let config = args.config;
     let start = Loop::new(law, &args.sensors).map_err(core_error)?;
-    let every =
-        optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
     let samples = config.steps / every + 1;
-    let columns = Columns::with_capacity(samples, Selection::of(record)?)?;
+    let columns = Columns::with_capacity(samples, Selection::of(record)?, None)?;
     let options = crate::metrics::options(after, band, cutoff_hz)?;
     let windows = match optional_number(windows, "windows")? {
         Some(length) if !(length.is_finite() && length >= config.dt) => {
@@ -690,6 +779,24 @@ pub fn simulate(
     let controller = finished.to_object(py, controller)?;
     let windows = recorder.windows.map(|w| w.into_dict(py)).transpose()?.map(Bound::unbind);
     recorder.columns.into_simulation(py, controller, settings.unbind(), windows)
+}
+
+/// A `MultiSimulation` as pickled before N-channel runs became Simulations: its x1 and x2, each
+/// (n, N), stacked into x (n, 2, N); no windows.
+pub fn restore_multi_simulation<'py>(
+    py: Python<'py>,
+    state: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let state = state.cast::<PyDict>()?.copy()?;
+    let (x1, x2) = (state.as_any().get_item("x1")?, state.as_any().get_item("x2")?);
+    let axis = PyDict::new(py);
+    axis.set_item("axis", 1)?;
+    let x = py.import("numpy")?.call_method("stack", ((x1, x2),), Some(&axis))?;
+    state.set_item("x", x)?;
+    state.del_item("x1")?;
+    state.del_item("x2")?;
+    state.set_item("windows", py.None())?;
+    <Simulation as crate::pickle::Pickle>::restore(py, state.as_any())
 }
 
 /// The run's settings as a dict, for the record and the plots' labels.

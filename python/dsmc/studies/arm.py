@@ -5,8 +5,8 @@ The planar two-link arm of dsmc-core (``TwoLinkArm.standard()``: two uniform 1 k
 vertical plane, with the disturbance torque ``ArmDisturbance.standard()``) tracks the shoulder
 angle q1d = 0.5 sin(t) and the elbow angle q2d = 0.4 + 0.3 sin(1.5 t) from q(0) = (0.2, 0.6) rad,
 at rest: 0.2 rad off on both joints. Both joints use the paper's gains, boundary layer and
-adaptation law (22), unbounded as in the paper (``MultiController`` takes no ``adaptation=``: the
-study gives ``leakage=0`` and a bound of 1e9 that chi^ never nears). The adaptation rate is
+adaptation law (22), unbounded as in the paper (the study gives ``leakage=0`` and a bound of 1e9
+that chi^ never nears, the figures of the study as first published). The adaptation rate is
 psi = 50, not the pendulum's 4.5: the disturbance reaches the joints through M^-1 and the arm's
 Lambda (eq. 14) is about ten times the pendulum's, so psi = 4.5 would take most of the run to
 adapt. ``ArmSettings`` holds the choices, with the defaults of ``python -m dsmc arm``.
@@ -23,7 +23,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dsmc._dsmc import Gains, MultiController, MultiSimulation, Sine, TwoLinkArm, simulate_multi
+from dsmc._dsmc import Controller, Gains, Simulation, Sine, TwoLinkArm, simulate
 from dsmc.studies.common import MULTI_CONTROLLER_KEYWORDS, add_controller_options, gains_with, write_json
 
 __all__ = [
@@ -58,7 +58,7 @@ ARM_X0 = ((0.2, 0.6), (0.0, 0.0))
 #: The joint references, as text.
 ARM_REFERENCE = ("q1d = 0.5 sin(t)", "q2d = 0.4 + 0.3 sin(1.5 t)")
 
-#: The keywords that make MultiController's per-channel default (the recommended adaptation)
+#: The keywords that make Controller's per-channel default (the recommended adaptation)
 #: the paper's law (22): no leakage, and a bound chi^ <= 1e9 (the largest the core accepts) that
 #: no run of the study comes near.
 PAPER_LAW = {"leakage": 0.0, "chi_hat_max": 1e9}
@@ -94,7 +94,7 @@ class ArmSettings:
     tau0: Literal["zero", "gravity"] = "zero"
     #: Gains in place of the paper's (``--gains``), both joints; empty: the paper's.
     gains: Mapping[str, float] = field(default_factory=dict)
-    #: Other keywords of ``MultiController`` (``--set``), both joints; they replace
+    #: Other keywords of ``Controller`` (``--set``), both joints; they replace
     #: ``PAPER_LAW``'s where they name the same setting.
     controller: Mapping[str, Any] = field(default_factory=dict)
 
@@ -127,7 +127,7 @@ def initial_torque(settings: ArmSettings, arm: TwoLinkArm) -> list[float]:
     return [0.0, 0.0]
 
 
-def controller(settings: ArmSettings, arm: TwoLinkArm | None = None) -> MultiController:
+def controller(settings: ArmSettings, arm: TwoLinkArm | None = None) -> Controller:
     """The study's controller: the paper's gains and law on both joints, with ``settings``."""
     arm = TwoLinkArm.standard() if arm is None else arm
     keywords: dict[str, Any] = {**PAPER_LAW, **settings.controller}
@@ -139,7 +139,7 @@ def controller(settings: ArmSettings, arm: TwoLinkArm | None = None) -> MultiCon
                 keywords.pop(name, None)
     else:
         keywords.update(psi=settings.psi, chi_hat0=settings.chi_hat0)
-    return MultiController(
+    return Controller(
         gains_with(Gains.paper(), settings.gains),
         channels=2,
         terminal_time=settings.terminal_time,
@@ -148,13 +148,13 @@ def controller(settings: ArmSettings, arm: TwoLinkArm | None = None) -> MultiCon
     )
 
 
-def run(settings: ArmSettings = ArmSettings()) -> MultiSimulation:
+def run(settings: ArmSettings = ArmSettings()) -> Simulation:
     """Simulates the arm study with ``settings`` (see the module docs).
 
     Raises ``DsmcError`` for settings the core rejects (e.g. dt <= 0).
     """
     arm = TwoLinkArm.standard()
-    return simulate_multi(
+    return simulate(
         controller(settings, arm),
         arm,
         arm_reference(),
@@ -167,7 +167,7 @@ def run(settings: ArmSettings = ArmSettings()) -> MultiSimulation:
     )
 
 
-def summarize(sim: MultiSimulation, settings: ArmSettings) -> dict[str, Any]:
+def summarize(sim: Simulation, settings: ArmSettings) -> dict[str, Any]:
     """The numbers to check a run by, per joint (lists in ``ARM_JOINTS`` order), and the settings.
 
     As for the pendulum, errors "after T" are taken over t >= T + 1 s, in rad; they are None
@@ -255,7 +255,7 @@ ARM_LABELS = {
 
 
 def figures(
-    sim: MultiSimulation,
+    sim: Simulation,
     out_dir: str | Path,
     args: Any = None,
     *,

@@ -4,7 +4,6 @@ paper's controller, JSON output, and a progress bar for long sweeps."""
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import math
 import sys
@@ -13,7 +12,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any, TextIO
 
-from dsmc._dsmc import Gains, MultiController
+from dsmc._dsmc import Gains
 
 __all__ = [
     "CONTROLLER_KEYWORDS",
@@ -51,10 +50,8 @@ CONTROLLER_KEYWORDS = (
     "min_input_gain",
 )
 
-#: The keywords of ``MultiController`` besides ``gains`` and ``channels``, from its signature.
-MULTI_CONTROLLER_KEYWORDS = tuple(
-    name for name in inspect.signature(MultiController).parameters if name not in ("gains", "channels")
-)
+#: The keywords of an N-channel ``Controller`` besides ``gains`` and ``channels``: every one.
+MULTI_CONTROLLER_KEYWORDS = CONTROLLER_KEYWORDS
 
 
 def _value(text: str) -> float | str | None:

@@ -1,0 +1,325 @@
+//! What one controller step returns, for one channel or N.
+
+use dsmc_core::Output;
+use numpy::IntoPyArray;
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::{PyIndexError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::pickle::Pickle;
+
+/// Everything one controller step computed: u and the intermediates a user plots or debugs, each
+/// a float, or for N channels an (N,) array (channel i at index i; `output[i]` is channel i's
+/// scalar StepOutput).
+#[pyclass(name = "StepOutput", module = "dsmc", frozen)]
+#[derive(Clone)]
+pub struct StepOutput {
+    outputs: Outputs,
+}
+
+/// The core's outputs of one step: one channel, or N.
+#[derive(Clone)]
+enum Outputs {
+    One(Output<f64>),
+    Many(Vec<Output<f64>>),
+}
+
+impl From<Output<f64>> for StepOutput {
+    fn from(o: Output<f64>) -> Self {
+        Self { outputs: Outputs::One(o) }
+    }
+}
+
+impl From<Vec<Output<f64>>> for StepOutput {
+    fn from(outputs: Vec<Output<f64>>) -> Self {
+        Self { outputs: Outputs::Many(outputs) }
+    }
+}
+
+/// A numeric field of [`Output`]: its name and how to read it.
+type Field = (&'static str, fn(&Output<f64>) -> f64);
+
+/// The numeric fields, in the getters' order.
+const FIELDS: [Field; 17] = [
+    ("u", |o| o.u),
+    ("u_dot", |o| o.u_dot),
+    ("u_dot_equivalent", |o| o.u_dot_equivalent),
+    ("u_dot_reaching", |o| o.u_dot_reaching),
+    ("u_dot_switching", |o| o.u_dot_switching),
+    ("e", |o| o.e),
+    ("e_dot", |o| o.e_dot),
+    ("acceleration", |o| o.acceleration),
+    ("l", |o| o.terminal.l),
+    ("l_dot", |o| o.terminal.l1),
+    ("l_ddot", |o| o.terminal.l2),
+    ("l_dddot", |o| o.terminal.l3),
+    ("s", |o| o.s),
+    ("s_dot", |o| o.s_dot),
+    ("sigma", |o| o.sigma),
+    ("chi_hat", |o| o.chi_hat),
+    ("chi_hat_dot", |o| o.chi_hat_dot),
+];
+
+#[pymethods]
+impl StepOutput {
+    /// Pickling (and copy.copy, copy.deepcopy): the fields as plain data (N channels: each
+    /// channel's StepOutput), checked on restore.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickle::reduce(slf)
+    }
+
+    /// The control to hold until the next step: u(t + dt), clamped to the output limit.
+    #[getter]
+    fn u(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.u)
+    }
+
+    /// u' as integrated: the law (13), or 0 while the output limit holds u.
+    #[getter]
+    fn u_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.u_dot)
+    }
+
+    /// Part of u' that cancels the nominal dynamics: -(kd g2 b)^-1 (kp s'_n + ki s + kd s''_n).
+    #[getter]
+    fn u_dot_equivalent(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.u_dot_equivalent)
+    }
+
+    /// Part of u' from the reaching law: -(kd g2 b)^-1 (kappa |sigma|^eta sgn(sigma) + gamma sigma).
+    #[getter]
+    fn u_dot_reaching(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.u_dot_reaching)
+    }
+
+    /// Part of u' from the switching term: -(kd g2 b)^-1 chi sw(sigma).
+    #[getter]
+    fn u_dot_switching(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.u_dot_switching)
+    }
+
+    /// Tracking error e = x1 - x1d.
+    #[getter]
+    fn e(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.e)
+    }
+
+    /// Tracking error rate e' = x2 - x1d'.
+    #[getter]
+    fn e_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.e_dot)
+    }
+
+    /// The acceleration x2' used: measured, or the nominal f + b u.
+    #[getter]
+    fn acceleration(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.acceleration)
+    }
+
+    /// The terminal function l(t) (eq. 7).
+    #[getter]
+    fn l(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.terminal.l)
+    }
+
+    /// l'(t).
+    #[getter]
+    fn l_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.terminal.l1)
+    }
+
+    /// l''(t).
+    #[getter]
+    fn l_ddot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.terminal.l2)
+    }
+
+    /// l'''(t).
+    #[getter]
+    fn l_dddot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.terminal.l3)
+    }
+
+    /// Dynamic sliding surface s (eq. 4).
+    #[getter]
+    fn s(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.s)
+    }
+
+    /// Its derivative s' (eq. 16).
+    #[getter]
+    fn s_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.s_dot)
+    }
+
+    /// PID sliding manifold sigma (eq. 11).
+    #[getter]
+    fn sigma(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.sigma)
+    }
+
+    /// The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update.
+    #[getter]
+    fn chi_hat(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.chi_hat)
+    }
+
+    /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound); 0 for a fixed chi or
+    /// while the output limit holds u.
+    #[getter]
+    fn chi_hat_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.field(py, |o| o.chi_hat_dot)
+    }
+
+    /// True while the output limit holds u (anti-windup active).
+    #[getter]
+    fn saturated(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match &self.outputs {
+            Outputs::One(o) => o.saturated.into_py_any(py),
+            Outputs::Many(v) => {
+                Ok(v.iter().map(|o| o.saturated).collect::<Vec<bool>>().into_pyarray(py).into_any().unbind())
+            }
+        }
+    }
+
+    /// The number of channels N, or None for a step of the scalar controller.
+    #[getter]
+    fn channels(&self) -> Option<usize> {
+        match &self.outputs {
+            Outputs::One(_) => None,
+            Outputs::Many(v) => Some(v.len()),
+        }
+    }
+
+    /// The fields as a dict {name: value}.
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (name, read) in FIELDS {
+            dict.set_item(name, self.field(py, read)?)?;
+        }
+        dict.set_item("saturated", self.saturated(py)?)?;
+        Ok(dict)
+    }
+
+    /// N channels: N; a TypeError for the scalar controller's output.
+    fn __len__(&self) -> PyResult<usize> {
+        Ok(self.many()?.len())
+    }
+
+    /// Channel i's outputs as a scalar StepOutput (N channels only).
+    fn __getitem__(&self, i: isize) -> PyResult<Self> {
+        let outputs = self.many()?;
+        Ok(outputs[index(i, outputs.len())?].into())
+    }
+
+    fn __repr__(&self) -> String {
+        match &self.outputs {
+            Outputs::One(o) => {
+                let fields: Vec<String> =
+                    FIELDS.iter().map(|(name, read)| format!("{name}={:?}", read(o))).collect();
+                let saturated = if o.saturated { "True" } else { "False" };
+                format!("StepOutput({}, saturated={saturated})", fields.join(", "))
+            }
+            Outputs::Many(v) => {
+                let column = |read: fn(&Output<f64>) -> f64| -> Vec<f64> { v.iter().map(read).collect() };
+                let (u, e, sigma) = (column(|o| o.u), column(|o| o.e), column(|o| o.sigma));
+                format!("StepOutput(u={u:?}, e={e:?}, sigma={sigma:?}, ...)")
+            }
+        }
+    }
+}
+
+impl Pickle for StepOutput {
+    /// Scalar: a dict of the fields; N channels: the list of each channel's StepOutput (the
+    /// format of a pickled `MultiStepOutput`).
+    fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = object.py();
+        match &object.get().outputs {
+            Outputs::One(o) => {
+                let dict = PyDict::new(py);
+                for (name, read) in FIELDS {
+                    dict.set_item(name, read(o))?;
+                }
+                dict.set_item("saturated", o.saturated)?;
+                Ok(dict.into_any())
+            }
+            Outputs::Many(v) => v.iter().map(|&o| Self::from(o)).collect::<Vec<_>>().into_bound_py_any(py),
+        }
+    }
+
+    fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        if let Ok(channels) = state.extract::<Vec<Bound<'py, StepOutput>>>() {
+            if !crate::multi::supported(channels.len()) {
+                return Err(crate::errors::unsupported_channels("channels", channels.len()));
+            }
+            let outputs = channels.iter().map(|o| o.get().one()).collect::<PyResult<Vec<_>>>()?;
+            return crate::pickle::object(py, Self::from(outputs));
+        }
+        let number = |name: &str| -> PyResult<f64> { state.get_item(name)?.extract() };
+        let terminal = dsmc_core::TerminalValues {
+            l: number("l")?,
+            l1: number("l_dot")?,
+            l2: number("l_ddot")?,
+            l3: number("l_dddot")?,
+        };
+        let output = Output {
+            u: number("u")?,
+            u_dot: number("u_dot")?,
+            u_dot_equivalent: number("u_dot_equivalent")?,
+            u_dot_reaching: number("u_dot_reaching")?,
+            u_dot_switching: number("u_dot_switching")?,
+            e: number("e")?,
+            e_dot: number("e_dot")?,
+            acceleration: number("acceleration")?,
+            terminal,
+            s: number("s")?,
+            s_dot: number("s_dot")?,
+            sigma: number("sigma")?,
+            chi_hat: number("chi_hat")?,
+            chi_hat_dot: number("chi_hat_dot")?,
+            saturated: state.get_item("saturated")?.extract()?,
+        };
+        crate::pickle::object(py, Self::from(output))
+    }
+}
+
+impl StepOutput {
+    /// One field: a float, or an (N,) array.
+    fn field(&self, py: Python<'_>, read: fn(&Output<f64>) -> f64) -> PyResult<Py<PyAny>> {
+        match &self.outputs {
+            Outputs::One(o) => read(o).into_py_any(py),
+            Outputs::Many(v) => {
+                Ok(v.iter().map(read).collect::<Vec<f64>>().into_pyarray(py).into_any().unbind())
+            }
+        }
+    }
+
+    /// The channels' outputs, or the TypeError of a scalar output.
+    fn many(&self) -> PyResult<&[Output<f64>]> {
+        match &self.outputs {
+            Outputs::Many(v) => Ok(v),
+            Outputs::One(_) => {
+                Err(PyTypeError::new_err("the StepOutput of a scalar controller has no channels"))
+            }
+        }
+    }
+
+    /// The core's output of a scalar step.
+    fn one(&self) -> PyResult<Output<f64>> {
+        match &self.outputs {
+            Outputs::One(o) => Ok(*o),
+            Outputs::Many(_) => Err(PyTypeError::new_err("a channel's StepOutput must be a scalar one")),
+        }
+    }
+}
+
+/// `i` as an index into `n` channels (negative from the end), or an IndexError.
+pub fn index(i: isize, n: usize) -> PyResult<usize> {
+    let k = if i < 0 { i + n as isize } else { i };
+    if (0..n as isize).contains(&k) {
+        Ok(k as usize)
+    } else {
+        Err(PyIndexError::new_err(format!("channel index {i} out of range for {n} channels")))
+    }
+}
