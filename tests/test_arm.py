@@ -15,7 +15,7 @@ PHI = 0.05
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[str, dsmc.MultiSimulation]:
+def runs() -> dict[str, dsmc.Simulation]:
     """The study's run (15 s at 1 kHz), continuous and sampled."""
     return {mode: run(ArmSettings(mode=mode)) for mode in ("continuous", "sampled")}
 
@@ -44,7 +44,7 @@ def test_the_impulse_response_is_that_of_the_ode():
     assert 0.0 < tail < total
 
 
-def lambda_along(sim: dsmc.MultiSimulation, joint: int) -> np.ndarray:
+def lambda_along(sim: dsmc.Simulation, joint: int) -> np.ndarray:
     """|Lambda_i(t)| = |(kp g2 + kd g1) d_i + kd g2 d_i'| (eq. 14) along the run, with
     d = q'' - (f + B tau) from the true acceleration and the model at each sample, d' by central
     differences (the ends repeat their neighbours)."""

@@ -284,7 +284,7 @@ def multi_state(controller):
        b=st.lists(around(-10.0, 10.0), min_size=4, max_size=4), f=st.lists(around(-10.0, 10.0), min_size=2, max_size=2),
        near_singular=st.booleans(), steps=st.integers(1, 4))
 def test_multi_steps_are_finite_or_a_dsmc_error_that_changes_nothing(x, dt, b, f, near_singular, steps):
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     b = np.array(b).reshape(2, 2)
     if near_singular and np.all(np.isfinite(b)):
         b[1] = b[0] * (1 + 1e-12)  # rows almost equal: B nearly singular

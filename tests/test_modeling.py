@@ -561,8 +561,8 @@ def test_the_two_channel_plant_through_model_from_multi_simulates_like_the_close
     x0 = [[0.2, 0.6], [0.0, 0.0]]
 
     def run(p):
-        controller = dsmc.MultiController(dsmc.Gains.paper(), channels=2)
-        return dsmc.simulate_multi(controller, p, reference, x0, horizon=5.0, dt=1e-3)
+        controller = dsmc.Controller(dsmc.Gains.paper(), channels=2)
+        return dsmc.simulate(controller, p, reference, x0, horizon=5.0, dt=1e-3)
 
     auto, closed = run(plant), run(TWO)
     assert np.max(np.abs(auto.x1 - closed.x1)) <= 1e-9

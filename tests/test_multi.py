@@ -1,4 +1,4 @@
-"""The N-channel controller from Python: N = 1 is the scalar controller exactly, decoupled channels
+"""The N-channel Controller from Python: N = 1 is the scalar controller exactly, decoupled channels
 are independent scalar runs, the solve with a coupled B is right, and the API's shapes, defaults
 and hand-over of arrays."""
 
@@ -13,12 +13,11 @@ import pytest
 
 import dsmc
 from conftest import X0
-from test_stubs import runtime_parameters, stub_parameters, stub_tree
 
 PENDULUM = dsmc.InvertedPendulum()
 SINE = dsmc.Sine.paper()
 
-#: Signals of Simulation and their columns in MultiSimulation (x is split into x1, x2).
+#: Signals of Simulation, each with a channel axis in an N-channel run.
 SIGNALS = ("u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration",
            "s", "s_dot", "sigma", "chi_hat", "chi_hat_dot", "saturated")
 
@@ -45,7 +44,7 @@ class DelegatingPendulums:
         return [PENDULUM.acceleration(t, (x[0][i], x[1][i]), u[i]) for i in range(self.n)]
 
 
-def assert_channel_is_scalar_run(multi: dsmc.MultiSimulation, j: int, scalar: dsmc.Simulation) -> None:
+def assert_channel_is_scalar_run(multi: dsmc.Simulation, j: int, scalar: dsmc.Simulation) -> None:
     """Channel j of `multi` equals the scalar run bit for bit, in every signal."""
     np.testing.assert_array_equal(multi.t, scalar.t)
     np.testing.assert_array_equal(multi.x1[:, j], scalar.x[:, 0], err_msg="x1")
@@ -65,8 +64,8 @@ def scalar_run(x0=X0, controller=None, **kwargs) -> dsmc.Simulation:
 @pytest.mark.parametrize("plant", ["built-in", "python"])
 def test_one_channel_is_the_scalar_pendulum_run_exactly(mode, acceleration, plant):
     pendulums = dsmc.DecoupledPendulums([PENDULUM]) if plant == "built-in" else DelegatingPendulums(1)
-    controller = dsmc.MultiController(dsmc.Gains.paper(), channels=1)
-    multi = dsmc.simulate_multi(controller, pendulums, [SINE], [[X0[0]], [X0[1]]], horizon=10.0, dt=1e-3,
+    controller = dsmc.Controller(dsmc.Gains.paper(), channels=1)
+    multi = dsmc.simulate(controller, pendulums, [SINE], [[X0[0]], [X0[1]]], horizon=10.0, dt=1e-3,
                                 mode=mode, acceleration=acceleration)
     scalar_controller = dsmc.Controller()
     scalar = scalar_run(controller=scalar_controller, mode=mode, acceleration=acceleration)
@@ -81,7 +80,7 @@ def test_one_channel_is_the_scalar_pendulum_run_exactly(mode, acceleration, plan
 
 
 def test_one_channel_steps_are_the_scalar_steps():
-    multi, scalar = dsmc.MultiController(channels=1), dsmc.Controller()
+    multi, scalar = dsmc.Controller(channels=1), dsmc.Controller()
     x, dt = np.array(X0), 1e-3
     for k in range(300):
         t = k * dt
@@ -97,10 +96,10 @@ def test_one_channel_steps_are_the_scalar_steps():
 def test_two_identical_decoupled_channels_are_two_scalar_runs():
     pendulums = dsmc.DecoupledPendulums([PENDULUM, PENDULUM])
     x0 = [[X0[0], 0.2], [X0[1], 0.3]]  # channel 1 starts elsewhere
-    multi = dsmc.simulate_multi(dsmc.MultiController(channels=2), pendulums, SINE, x0, horizon=10.0, dt=1e-3)
+    multi = dsmc.simulate(dsmc.Controller(channels=2), pendulums, SINE, x0, horizon=10.0, dt=1e-3)
     assert_channel_is_scalar_run(multi, 0, scalar_run())
     assert_channel_is_scalar_run(multi, 1, scalar_run((0.2, 0.3)))
-    same = dsmc.simulate_multi(dsmc.MultiController(channels=2), pendulums, SINE, [[0.5, 0.5], [-1.0, -1.0]],
+    same = dsmc.simulate(dsmc.Controller(channels=2), pendulums, SINE, [[0.5, 0.5], [-1.0, -1.0]],
                                horizon=10.0, dt=1e-3)
     np.testing.assert_array_equal(same.x1[:, 0], same.x1[:, 1])
     np.testing.assert_array_equal(same.u[:, 0], same.u[:, 1])
@@ -109,10 +108,10 @@ def test_two_identical_decoupled_channels_are_two_scalar_runs():
 def test_per_channel_settings_are_each_channels_scalar_run():
     """Gains, T and psi per channel (lists), sampled mode: each channel is its own scalar run."""
     other = dsmc.Gains(kd=2.0, g2=1.2)
-    controller = dsmc.MultiController([dsmc.Gains.paper(), other], terminal_time=[1.0, 2.0], psi=(4.5, 3.0))
+    controller = dsmc.Controller([dsmc.Gains.paper(), other], terminal_time=[1.0, 2.0], psi=(4.5, 3.0))
     assert controller.channels == 2 and controller.gains == [dsmc.Gains.paper(), other]
     assert controller.terminal_time == [1.0, 2.0] and controller.channel(1).psi == 3.0
-    multi = dsmc.simulate_multi(controller, dsmc.DecoupledPendulums([PENDULUM] * 2), [SINE, SINE],
+    multi = dsmc.simulate(controller, dsmc.DecoupledPendulums([PENDULUM] * 2), [SINE, SINE],
                                 np.array([[0.5, 0.2], [-1.0, 0.3]]), horizon=10.0, dt=1e-3, mode="sampled")
     assert_channel_is_scalar_run(multi, 0, scalar_run(mode="sampled"))
     second = dsmc.Controller(other, terminal_time=2.0, psi=3.0)
@@ -120,17 +119,17 @@ def test_per_channel_settings_are_each_channels_scalar_run():
 
 
 def test_shared_and_per_channel_arguments_give_the_same_controller():
-    shared = dsmc.MultiController(dsmc.Gains.paper(), channels=3, psi=2.0, output_limit=50.0)
-    listed = dsmc.MultiController([dsmc.Gains.paper()] * 3, psi=[2.0, 2.0, 2.0], output_limit=np.array([50.0] * 3))
+    shared = dsmc.Controller(dsmc.Gains.paper(), channels=3, psi=2.0, output_limit=50.0)
+    listed = dsmc.Controller([dsmc.Gains.paper()] * 3, psi=[2.0, 2.0, 2.0], output_limit=np.array([50.0] * 3))
     for c in (shared, listed):
         assert c.channels == 3 and [c.channel(i).psi for i in range(3)] == [2.0] * 3
         assert c.channel(-1).output_limit == 50.0
     pendulums = dsmc.DecoupledPendulums([PENDULUM] * 3)
     x0 = [[0.5, 0.1, -0.2], [-1.0, 0.0, 0.4]]
-    runs = [dsmc.simulate_multi(c, pendulums, SINE, x0, horizon=2.0, dt=1e-3) for c in (shared, listed)]
+    runs = [dsmc.simulate(c, pendulums, SINE, x0, horizon=2.0, dt=1e-3) for c in (shared, listed)]
     np.testing.assert_array_equal(runs[0].u, runs[1].u)
     # An entry None is Controller's default for that channel (the recommended bound, 19.68).
-    mixed = dsmc.MultiController(channels=2, chi_hat_max=[None, 5.0], switching=["saturation", "sign"])
+    mixed = dsmc.Controller(channels=2, chi_hat_max=[None, 5.0], switching=["saturation", "sign"])
     assert (mixed.channel(0).chi_hat_max, mixed.channel(1).chi_hat_max) == (dsmc.Controller().chi_hat_max, 5.0)
     assert mixed.channel(0) == dsmc.Controller()
     assert (mixed.channel(0).switching, mixed.channel(1).switching) == ("saturation", "sign")
@@ -144,7 +143,7 @@ def test_coupled_solve_satisfies_b_u_dot_equals_minus_w():
     x, a, reference = [[0.5, 0.1], [-1.0, 0.0]], [0.3, -0.2], [SINE.at(0.0)] * 2
 
     def second_step(b):
-        c = dsmc.MultiController(channels=2)
+        c = dsmc.Controller(channels=2)
         c.step(0.0, x, reference, dsmc.MultiModel(f=f, b=np.eye(2)), 1e-3, acceleration=a)
         return c.step(1e-3, x, reference, dsmc.MultiModel(f=f, b=b), 1e-3, acceleration=a)
 
@@ -170,7 +169,7 @@ def test_a_python_arm_plant_gives_the_built_in_arms_bits():
 
     reference = [dsmc.Sine(0.5), dsmc.Sine(0.3, omega=1.5, offset=0.4)]
     x0 = [[0.2, 0.6], [0.0, 0.0]]
-    runs = [dsmc.simulate_multi(dsmc.MultiController(channels=2, psi=50.0), plant, reference, x0, horizon=2.0,
+    runs = [dsmc.simulate(dsmc.Controller(channels=2, psi=50.0), plant, reference, x0, horizon=2.0,
                                 dt=1e-3) for plant in (arm, PythonArm())]
     for name in ("x1", "x2", *SIGNALS, "reference", "terminal"):
         np.testing.assert_array_equal(getattr(runs[0], name), getattr(runs[1], name), err_msg=name)
@@ -180,8 +179,8 @@ def test_a_python_arm_plant_gives_the_built_in_arms_bits():
 def test_callable_and_constant_references():
     pendulums = dsmc.DecoupledPendulums([PENDULUM, PENDULUM])
     x0 = [[0.5, 0.1], [-1.0, 0.0]]
-    native = dsmc.simulate_multi(dsmc.MultiController(channels=2), pendulums, [SINE, 0.1], x0, horizon=3.0, dt=1e-3)
-    python = dsmc.simulate_multi(dsmc.MultiController(channels=2), pendulums, [SINE.at, lambda t: (0.1, 0, 0, 0)], x0,
+    native = dsmc.simulate(dsmc.Controller(channels=2), pendulums, [SINE, 0.1], x0, horizon=3.0, dt=1e-3)
+    python = dsmc.simulate(dsmc.Controller(channels=2), pendulums, [SINE.at, lambda t: (0.1, 0, 0, 0)], x0,
                                  horizon=3.0, dt=1e-3)
     np.testing.assert_array_equal(native.u, python.u)
     np.testing.assert_array_equal(native.reference[:, 1, :], np.tile([0.1, 0.0, 0.0, 0.0], (len(native), 1)))
@@ -189,23 +188,25 @@ def test_callable_and_constant_references():
 
 def test_multi_simulation_arrays_are_handed_over():
     arm = dsmc.TwoLinkArm()
-    sim = dsmc.simulate_multi(dsmc.MultiController(channels=2), arm, 0.3, [[0.3, 0.3], [0.0, 0.0]], horizon=1.0,
+    sim = dsmc.simulate(dsmc.Controller(channels=2), arm, 0.3, [[0.3, 0.3], [0.0, 0.0]], horizon=1.0,
                               dt=1e-3)
     n = 1001
-    assert len(sim) == n and sim.channels == 2 and repr(sim) == f"MultiSimulation({n} samples, 2 channels)"
+    assert len(sim) == n and sim.channels == 2 and repr(sim) == f"Simulation({n} samples, 2 channels)"
     assert sim.t.shape == (n,)
-    for name in ("x1", "x2", *SIGNALS):
+    for name in SIGNALS:
         array = getattr(sim, name)
         assert array.shape == (n, 2) and array.flags.c_contiguous, name
         assert array.dtype == (np.bool_ if name == "saturated" else np.float64), name
-    assert sim.reference.shape == sim.terminal.shape == (n, 2, 4)
-    assert sim.x1 is sim.x1 and sim.u is sim.u  # handed over once, not copied per access
+    assert sim.reference.shape == sim.terminal.shape == (n, 2, 4) and sim.x.shape == (n, 2, 2)
+    assert sim.x.flags.c_contiguous and sim.x1.base is sim.x and sim.x2.base is sim.x  # views, no copy
+    np.testing.assert_array_equal(np.stack([sim.x1, sim.x2], axis=1), sim.x)
+    assert sim.x is sim.x and sim.u is sim.u  # handed over once, not copied per access
     np.testing.assert_array_equal(sim.e, sim.x1 - sim.reference[:, :, 0])
     np.testing.assert_array_equal(sim.sigma[0], [0.0, 0.0])  # l(t) starts at the initial errors
 
 
 def test_multi_step_output_and_controller_state():
-    c = dsmc.MultiController(channels=2, u0=[1.0, -2.0])
+    c = dsmc.Controller(channels=2, u0=[1.0, -2.0])
     assert (c.channels, c.elapsed) == (2, None)
     np.testing.assert_array_equal(c.u, [1.0, -2.0])
     arm = dsmc.TwoLinkArm()
@@ -233,17 +234,17 @@ def test_multi_step_output_and_controller_state():
         started.start_from([np.nan, 0.0])
     assert list(started.u) == [3.0, -1.0]
     c.reset()
-    assert c.elapsed is None and c.state == dsmc.MultiController(channels=2, u0=[1.0, -2.0]).state
-    assert "MultiController(channels=2" in repr(c) and "elapsed=None" in repr(c) and "MultiStepOutput(u=" in repr(out)
+    assert c.elapsed is None and c.state == dsmc.Controller(channels=2, u0=[1.0, -2.0]).state
+    assert "Controller(channels=2" in repr(c) and "elapsed=None" in repr(c) and "StepOutput(u=" in repr(out)
 
 
 def test_simulate_multi_leaves_the_controller_and_returns_the_run_s():
     arm = dsmc.TwoLinkArm()
     reference = [dsmc.Sine(0.5), dsmc.Sine(0.3, omega=1.5, offset=0.4)]
-    controller = dsmc.MultiController(channels=2, psi=50.0)
-    sim = dsmc.simulate_multi(controller, arm, reference, [[0.2, 0.6], [0.0, 0.0]], horizon=0.5, dt=1e-3)
-    assert controller.elapsed is None and controller.state == dsmc.MultiController(channels=2, psi=50.0).state
-    assert isinstance(sim.controller, dsmc.MultiController) and sim.controller.elapsed == pytest.approx(0.5)
+    controller = dsmc.Controller(channels=2, psi=50.0)
+    sim = dsmc.simulate(controller, arm, reference, [[0.2, 0.6], [0.0, 0.0]], horizon=0.5, dt=1e-3)
+    assert controller.elapsed is None and controller.state == dsmc.Controller(channels=2, psi=50.0).state
+    assert isinstance(sim.controller, dsmc.Controller) and sim.controller.elapsed == pytest.approx(0.5)
     np.testing.assert_array_equal(sim.controller.u, sim.u[-1])
     assert sim.settings == {
         "mode": "continuous", "plant_substeps": None, "dt": 1e-3, "horizon": 0.5, "t0": 0.0, "acceleration": "measured",
@@ -301,7 +302,7 @@ def test_simulate_multi_releases_the_gil_on_the_arm():
 
     def work():
         start = time.perf_counter()
-        result["sim"] = dsmc.simulate_multi(dsmc.MultiController(channels=2, psi=50.0), dsmc.TwoLinkArm(),
+        result["sim"] = dsmc.simulate(dsmc.Controller(channels=2, psi=50.0), dsmc.TwoLinkArm(),
                                             [dsmc.Sine(0.5), dsmc.Sine(0.3, omega=1.5, offset=0.4)],
                                             [[0.2, 0.6], [0.0, 0.0]], horizon=40.0, dt=1e-4)
         result["duration"] = time.perf_counter() - start
@@ -316,9 +317,3 @@ def test_simulate_multi_releases_the_gil_on_the_arm():
     assert len(result["sim"]) == 400001
     assert result["duration"] > 0.05
     assert longest_pause < 0.5 * result["duration"]
-
-
-def test_simulate_multi_stub_parameters_match():
-    (node,) = [n for n in stub_tree().body if isinstance(n, ast.FunctionDef) and n.name == "simulate_multi"]
-    stub = stub_parameters(node)
-    assert stub == runtime_parameters(dsmc.simulate_multi, stub)

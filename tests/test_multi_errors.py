@@ -17,18 +17,18 @@ DT = 1e-3
 X = [[0.21, 0.59], [0.1, -0.1]]
 
 
-def started_controller(steps: int = 50) -> dsmc.MultiController:
+def started_controller(steps: int = 50) -> dsmc.Controller:
     """An arm controller part-way through the loop (sampled), so its state is not initial: the
     one the run leaves (simulate_multi does not change the controller passed in)."""
-    controller = dsmc.MultiController(channels=2, psi=50.0)
-    return dsmc.simulate_multi(controller, ARM, REFERENCE, X0, horizon=steps * DT, dt=DT, mode="sampled").controller
+    controller = dsmc.Controller(channels=2, psi=50.0)
+    return dsmc.simulate(controller, ARM, REFERENCE, X0, horizon=steps * DT, dt=DT, mode="sampled").controller
 
 
-def snapshot(controller: dsmc.MultiController):
+def snapshot(controller: dsmc.Controller):
     return controller.state, controller.elapsed
 
 
-def next_step(controller: dsmc.MultiController):
+def next_step(controller: dsmc.Controller):
     """A valid step after the started controller's last sample (t = 50 dt)."""
     return {k: v.tolist() for k, v in controller.step(51 * DT, X, REFERENCE, ARM, DT).as_dict().items()}
 
@@ -126,7 +126,7 @@ BAD_CONTROLLERS = {
 def test_bad_controller_arguments(case):
     kwargs, exception, message = BAD_CONTROLLERS[case]
     with pytest.raises(exception, match=message):
-        dsmc.MultiController(**kwargs)
+        dsmc.Controller(**kwargs)
 
 
 BAD_MODELS = {
@@ -222,7 +222,7 @@ def test_a_python_plant_error_is_raised_again_and_the_controller_kept(mode, meth
     controller = started_controller()
     before = snapshot(controller)
     with pytest.raises(exception, match=message):
-        dsmc.simulate_multi(controller, Failing(method), REFERENCE, X, horizon=2.0, dt=DT, mode=mode, t0=51 * DT)
+        dsmc.simulate(controller, Failing(method), REFERENCE, X, horizon=2.0, dt=DT, mode=mode, t0=51 * DT)
     assert_unchanged_and_working(controller, before)
 
 
@@ -232,12 +232,12 @@ def test_a_python_reference_error_is_raised_again():
             raise KeyError("no reference after 1 s")
         return (0.4, 0.0, 0.0, 0.0)
 
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     with pytest.raises(KeyError, match="no reference after 1 s"):
-        dsmc.simulate_multi(controller, ARM, [REFERENCE[0], reference], X0, horizon=2.0, dt=DT)
-    assert controller.elapsed is None and controller.state == dsmc.MultiController(channels=2).state
+        dsmc.simulate(controller, ARM, [REFERENCE[0], reference], X0, horizon=2.0, dt=DT)
+    assert controller.elapsed is None and controller.state == dsmc.Controller(channels=2).state
     with pytest.raises(ValueError, match=r"reference\(t\) must have 4 entries"):
-        dsmc.simulate_multi(controller, ARM, [REFERENCE[0], lambda t: (0.0,)], X0, horizon=2.0, dt=DT)
+        dsmc.simulate(controller, ARM, [REFERENCE[0], lambda t: (0.0,)], X0, horizon=2.0, dt=DT)
 
 
 BAD_SIMULATIONS = {
@@ -258,12 +258,12 @@ BAD_SIMULATIONS = {
 def test_bad_simulations_leave_the_controller_unchanged(case):
     change, exception, message = BAD_SIMULATIONS[case]
     channels = change.pop("controller", 2)
-    controller = dsmc.MultiController(channels=channels)
+    controller = dsmc.Controller(channels=channels)
     args = dict(plant=ARM, reference=REFERENCE, x0=X0, horizon=1.0, dt=DT)
     args.update(change)
     with pytest.raises(exception, match=message):
-        dsmc.simulate_multi(controller, **args)
-    assert controller.elapsed is None and controller.state == dsmc.MultiController(channels=channels).state
+        dsmc.simulate(controller, **args)
+    assert controller.elapsed is None and controller.state == dsmc.Controller(channels=channels).state
 
 
 @pytest.mark.parametrize(
@@ -279,4 +279,4 @@ def test_bad_simulations_leave_the_controller_unchanged(case):
 )
 def test_the_channel_count_errors_are_dsmc_errors(kwargs, exception):
     with pytest.raises(exception):
-        dsmc.MultiController(**kwargs)
+        dsmc.Controller(**kwargs)

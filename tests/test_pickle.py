@@ -125,14 +125,14 @@ def examples():
     short = dict(horizon=0.3, dt=DT)
     sim = dsmc.simulate(dsmc.Controller(), PENDULUM, SINE, (0.5, -1.0), **short, windows=0.1)
     sparse = dsmc.simulate(dsmc.Pid(), PENDULUM, SINE, (0.5, -1.0), **short, record=["u", "e"])
-    multi_sim = dsmc.simulate_multi(dsmc.MultiController(channels=2), ARM, [SINE, SINE], [[0.1, 0.0], [0.0, 0.0]], **short)
+    multi_sim = dsmc.simulate(dsmc.Controller(channels=2), ARM, [SINE, SINE], [[0.1, 0.0], [0.0, 0.0]], **short)
     observer = dsmc.Observer(3, 10.0)
     run_estimated(dsmc.Controller(), observer)
     differentiator = dsmc.Differentiator(2, 100.0, filtering=1)
     step_estimator(differentiator, 0, 300)
     filtered = dsmc.FilteredDifference(40.0, DT)
     step_estimator(filtered, 0, 300)
-    multi = dsmc.MultiController([dsmc.Gains.paper()] * 2, terminal_time=[1.0, 0.4], output_limit=[None, 80.0])
+    multi = dsmc.Controller([dsmc.Gains.paper()] * 2, terminal_time=[1.0, 0.4], output_limit=[None, 80.0])
     step_multi(multi, 0, 500)
     controller = run_controller(dsmc.Controller())
     plants = [dsmc.InvertedPendulum(cart_mass=m) for m in (0.9, 1.1)]
@@ -148,9 +148,14 @@ def examples():
             run_controller(dsmc.Controller.paper(0.3)),  # past T: the clock held at T
             run_controller(dsmc.Controller(chi=3.0, switching="sign", output_limit=8.0)),
             run_controller(dsmc.Controller(dead_zone=1e-3, leakage=0.1, chi_hat_max=5.0, u0=0.2)),
+            dsmc.Controller(channels=3, adaptation="paper"),
+            multi,  # N channels mid-run: last, as MULTI below
         ],
         dsmc.ControllerState: [controller.state],
-        dsmc.StepOutput: [controller.step(0.5, [0.1, 0.2], SINE, PENDULUM, DT)],
+        dsmc.StepOutput: [
+            controller.step(0.5, [0.1, 0.2], SINE, PENDULUM, DT),
+            multi.step(0.5, [[0.1, 0.0], [0.0, 0.1]], [SINE, SINE], ARM, DT),
+        ],
         dsmc.Gains: [dsmc.Gains.paper(), dsmc.Gains(kp=20.0, ki=100.0, kappa=0.0)],
         dsmc.Smc: [dsmc.Smc(), run_controller(dsmc.Smc(switching="saturation", phi=0.1, output_limit=9.0))],
         dsmc.SuperTwisting: [run_controller(dsmc.SuperTwisting(output_limit=20.0))],
@@ -162,15 +167,12 @@ def examples():
         dsmc.Model: [PENDULUM.model(0.3, (0.2, -0.1))],
         dsmc.MeasurementNoise: [dsmc.MeasurementNoise(), dsmc.MeasurementNoise(x1=1e-3, x2=2e-2, counts=4096, seed=7)],
         dsmc.Metrics: [dsmc.metrics(sim.t, sim.e, sim.u, after=0.1)],
-        dsmc.Simulation: [sim, sparse],
+        dsmc.Simulation: [sim, sparse, multi_sim],
         dsmc.Sweep: [swept],
         dsmc.ArmDisturbance: [dsmc.ArmDisturbance(viscous1=0.3, coulomb2=0.1)],
         dsmc.TwoLinkArm: [ARM, dsmc.TwoLinkArm(mass2=2.0, com1=0.4, disturbance=dsmc.ArmDisturbance())],
         dsmc.DecoupledPendulums: [dsmc.DecoupledPendulums(plants)],
         dsmc.MultiModel: [ARM.model(0.0, [[0.1, 0.2], [0.0, -0.3]])],
-        dsmc.MultiController: [dsmc.MultiController(channels=3), multi],
-        dsmc.MultiStepOutput: [multi.step(0.5, [[0.1, 0.0], [0.0, 0.1]], [SINE, SINE], ARM, DT)],
-        dsmc.MultiSimulation: [multi_sim],
         dsmc.DsmcError: [dsmc.DsmcError("dt must be positive")],
         dsmc.DsmcTypeError: [dsmc.DsmcTypeError("gains must be a Gains")],
     }
@@ -180,6 +182,8 @@ def examples():
 PROTOCOLS = {dsmc.Plant, dsmc.MultiPlant}
 
 EXAMPLES = examples()
+#: The N-channel examples: a controller mid-run, a step's output, a run.
+MULTI, MULTI_OUTPUT, MULTI_SIMULATION = EXAMPLES[dsmc.Controller][-1], EXAMPLES[dsmc.StepOutput][1], EXAMPLES[dsmc.Simulation][-1]
 CASES = [pytest.param(obj, id=f"{cls.__name__}-{i}") for cls, objs in EXAMPLES.items() for i, obj in enumerate(objs)]
 
 
@@ -254,7 +258,7 @@ def test_a_controller_and_estimator_pickled_together_step_on_bit_for_bit():
 
 
 def test_a_multi_controller_pickled_mid_run_steps_on_bit_for_bit():
-    original = copy.deepcopy(EXAMPLES[dsmc.MultiController][1])
+    original = copy.deepcopy(MULTI)
     clone = restored(original)
     assert clone == original and clone.elapsed == original.elapsed
     assert step_multi(clone, 500, 800) == step_multi(original, 500, 800)
@@ -311,10 +315,10 @@ TAMPERED = [
     (EXAMPLES[dsmc.Estimator][3], (2, 7), 1.0, "estimator state"),
     (EXAMPLES[dsmc.Estimator][3], (1, 1), -1e-3, "dt"),
     (EXAMPLES[dsmc.Estimator][3], (0,), "kalman", "kind"),
-    # MultiController: (configs, states, fit).
-    (EXAMPLES[dsmc.MultiController][1], (1, 1, 0), 99.0, "u0|output limit"),
-    (EXAMPLES[dsmc.MultiController][1], (2, 1, 0), 1.5, "fit"),
-    (EXAMPLES[dsmc.MultiController][1], (1,), [(0.0, 0.0, 0.0)], "per channel"),
+    # N channels: (configs, states, fit).
+    (MULTI, (1, 1, 0), 99.0, "u0|output limit"),
+    (MULTI, (2, 1, 0), 1.5, "fit"),
+    (MULTI, (1,), [(0.0, 0.0, 0.0)], "per channel"),
     # Classes rebuilt by their constructor: its checks apply.
     (dsmc.Gains.paper(), ("kp",), -1.0, "kp"),
     (PENDULUM, ("cart_mass",), 0.0, "cart_mass"),
@@ -327,11 +331,11 @@ TAMPERED = [
     (EXAMPLES[dsmc.MultiModel][0], ("b",), np.zeros((3, 3)), "b"),
     # Records of results: the types are checked.
     (EXAMPLES[dsmc.Simulation][0], ("t",), "not an array", "not the state of a Simulation"),
-    (EXAMPLES[dsmc.MultiSimulation][0], ("x1",), np.zeros(3), "not the state of a MultiSimulation"),
+    (MULTI_SIMULATION, ("x",), np.zeros(3), "not the state of a Simulation|shape"),
     (EXAMPLES[dsmc.Metrics][0], ("iae",), "a", "not the state of a Metrics"),
     (EXAMPLES[dsmc.StepOutput][0], ("saturated",), None, "not the state of a StepOutput"),
-    (EXAMPLES[dsmc.MultiStepOutput][0], (), [SINE], "not the state of a MultiStepOutput"),
-    (EXAMPLES[dsmc.MultiStepOutput][0], (), [], "channels"),
+    (MULTI_OUTPUT, (), [SINE], "not the state of a StepOutput"),
+    (MULTI_OUTPUT, (), [], "channels"),
     (EXAMPLES[dsmc.ControllerState][0], (), (1.0, 2.0), "not the state of a ControllerState"),
 ]
 
@@ -346,7 +350,7 @@ def test_an_unknown_class_or_a_state_of_another_class_raises_dsmc_error():
     restore, (_, state) = SINE.__reduce__()
     with pytest.raises(dsmc.DsmcError, match="not a dsmc class"):
         restore("Kalman", state)
-    for name in ("Controller", "Estimator", "Simulation", "MultiController", "Pid"):
+    for name in ("Controller", "Estimator", "Simulation", "MultiController", "MultiSimulation", "Pid"):
         with pytest.raises(dsmc.DsmcError, match=f"cannot unpickle a {name}"):
             restore(name, state)
         with pytest.raises(dsmc.DsmcError, match=f"cannot unpickle a {name}"):

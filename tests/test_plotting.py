@@ -106,7 +106,7 @@ def test_the_boundary_layer_and_t_come_from_the_run_s_controller(sine2):
 def test_multi_channel_figures_name_their_channels_and_units():
     arm = dsmc.TwoLinkArm()
     reference = [dsmc.Sine(0.5), dsmc.Sine(0.3, omega=1.5, offset=0.4)]
-    sim = dsmc.simulate_multi(dsmc.MultiController(channels=2, psi=50.0), arm, reference, [[0.2, 0.6], [0.0, 0.0]],
+    sim = dsmc.simulate(dsmc.Controller(channels=2, psi=50.0), arm, reference, [[0.2, 0.6], [0.0, 0.0]],
                               horizon=1.5, dt=1e-3)
     assert plotting.units_of(sim) == {"x1": "rad", "x2": "rad/s", "u": "N m"}
     assert plotting.reference_labels(sim) == ["$x_{1d} = 0.5\\,\\sin(t)$", "$x_{1d} = 0.4 + 0.3\\,\\sin(1.5\\,t)$"]

@@ -81,11 +81,11 @@ def test_d1_simulate_too_many_samples_is_a_memory_error():
 
 
 def test_d1_simulate_multi_too_many_samples_is_a_memory_error():
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     with pytest.raises((MemoryError, dsmc.DsmcError), match=r"\d+ bytes|cannot resolve dt"):
-        dsmc.simulate_multi(controller, ARM, ARM_REFERENCE, ARM_X0, horizon=1e9, dt=1e-3)
+        dsmc.simulate(controller, ARM, ARM_REFERENCE, ARM_X0, horizon=1e9, dt=1e-3)
     with pytest.raises(MemoryError, match=r"\d+ bytes"):
-        dsmc.simulate_multi(controller, ARM, ARM_REFERENCE, ARM_X0, horizon=4e6, dt=1e-3)
+        dsmc.simulate(controller, ARM, ARM_REFERENCE, ARM_X0, horizon=4e6, dt=1e-3)
     assert controller.elapsed is None
 
 
@@ -142,9 +142,9 @@ def test_d2_simulate_continuous_is_interrupted():
 
 
 def test_d2_simulate_multi_is_interrupted():
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     late = interrupted(
-        lambda: dsmc.simulate_multi(
+        lambda: dsmc.simulate(
             controller, ARM, ARM_REFERENCE, ARM_X0, horizon=100.0, dt=DT, mode="sampled", plant_substeps=100_000
         )
     )
@@ -219,7 +219,7 @@ def test_d3_simulate_refuses_an_endless_x0(make):
     "make", [itertools.count, lambda: range(10**18)], ids=["count", "range(10**18)"]
 )
 def test_d3_multi_step_refuses_an_endless_x(make):
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     with pytest.raises(dsmc.DsmcError, match="x"):
         controller.step(0.0, make(), ARM_REFERENCE, ARM, DT)
     assert controller.elapsed is None
@@ -333,7 +333,7 @@ def test_d8_a_complex_gain_is_refused():
         (lambda: dsmc.sweep([dsmc.Controller()], [PENDULUM], SINE, X0, horizon=0.01, dt=DT, threads=-1), "threads"),
         (lambda: dsmc.simulate(dsmc.Controller(), PENDULUM, SINE, X0, horizon=0.01, dt=DT, mode="sampled",
                                plant_substeps=-1), "plant_substeps"),
-        (lambda: dsmc.MultiController(channels=-1), "channels"),
+        (lambda: dsmc.Controller(channels=-1), "channels"),
         (lambda: dsmc.Gains(kp=10**400), "kp"),
     ],
     ids=["seed", "threads", "plant_substeps", "channels", "kp"],
@@ -367,7 +367,7 @@ def test_d10_a_huge_thread_count_is_quick():
         lambda: dsmc.Controller().step(0.0, np.zeros((2, 2)), SINE, PENDULUM, DT),
         lambda: dsmc.Controller().step(0.0, "ab", SINE, PENDULUM, DT),
         lambda: dsmc.simulate(dsmc.Controller(), PENDULUM, SINE, [0.5], horizon=0.01, dt=DT),
-        lambda: dsmc.MultiController(channels=2).step(0.0, [0.0, 0.0], ARM_REFERENCE, ARM, DT),
+        lambda: dsmc.Controller(channels=2).step(0.0, [0.0, 0.0], ARM_REFERENCE, ARM, DT),
         lambda: dsmc.metrics([0.0, DT], [0.0], [0.0, 0.0]),
     ],
     ids=["3 entries", "2x2", "string", "short x0", "multi x", "metrics lengths"],
@@ -384,7 +384,7 @@ def test_d11_horizon_is_called_horizon():
 
 
 def test_d11_a_singular_multi_b_is_named_b_as_a_matrix():
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     model = dsmc.MultiModel(f=[0.0, 0.0], b=[[1.0, 1.0], [1.0, 1.0]])
     with pytest.raises(dsmc.DsmcError, match="B") as info:
         controller.step(0.0, [[0.1, 0.1], [0.0, 0.0]], ARM_REFERENCE, model, DT)

@@ -96,7 +96,7 @@ def test_stub_class_members_and_parameters_match(node):
         assert stub == runtime_parameters(target, stub, settings), f"{node.name}.{name}"
 
 
-@pytest.mark.parametrize("name", ["simulate", "simulate_multi", "metrics", "sweep_local"])
+@pytest.mark.parametrize("name", ["simulate", "metrics", "sweep_local"])
 def test_function_parameters_match(name):
     (node,) = [n for n in stub_tree().body if isinstance(n, ast.FunctionDef) and n.name == name]
     stub = stub_parameters(node)

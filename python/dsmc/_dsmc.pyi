@@ -1,7 +1,7 @@
 """Type stubs of the compiled module dsmc._dsmc (import its names from ``dsmc``)."""
 
 from collections.abc import Callable, Sequence
-from typing import Literal, SupportsFloat, final
+from typing import Generic, Literal, SupportsFloat, TypeVar, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,13 @@ _Vector = Sequence[SupportsFloat] | npt.NDArray[np.floating]
 _F64 = npt.NDArray[np.float64]
 _ReferenceFunction = Callable[[float], _Vector]
 _Reference = Sine | float | _ReferenceFunction
+_T = TypeVar("_T")
+#: A setting of an N-channel controller: one value for every channel, or one per channel.
+_PerChannel = _T | Sequence[_T | None] | npt.NDArray[np.floating]
+#: A setting as read back: the scalar controller's value, or a list of each channel's.
+_Setting = _T | list[_T]
+#: What a state or output field is: a float (the scalar controller), or an (N,) array.
+_V = TypeVar("_V", float, npt.NDArray[np.float64])
 
 @final
 class Gains:
@@ -260,80 +267,92 @@ class ControllerState:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
-class StepOutput:
-    """Everything one controller step computed."""
+class StepOutput(Generic[_V]):
+    """Everything one controller step computed: floats, or (N,) arrays for N channels
+    (output[i] is channel i's scalar StepOutput)."""
 
     @property
-    def u(self) -> float:
+    def u(self) -> _V:
         """The control to hold until the next step: u(t + dt), clamped to the output limit."""
     @property
-    def u_dot(self) -> float:
+    def u_dot(self) -> _V:
         """u' as integrated: the law (13), or 0 while the output limit holds u."""
     @property
-    def u_dot_equivalent(self) -> float:
+    def u_dot_equivalent(self) -> _V:
         """Part of u' that cancels the nominal dynamics."""
     @property
-    def u_dot_reaching(self) -> float:
+    def u_dot_reaching(self) -> _V:
         """Part of u' from the reaching law."""
     @property
-    def u_dot_switching(self) -> float:
+    def u_dot_switching(self) -> _V:
         """Part of u' from the switching term."""
     @property
-    def e(self) -> float:
+    def e(self) -> _V:
         """Tracking error e = x1 - x1d."""
     @property
-    def e_dot(self) -> float:
+    def e_dot(self) -> _V:
         """Tracking error rate e' = x2 - x1d'."""
     @property
-    def acceleration(self) -> float:
+    def acceleration(self) -> _V:
         """The acceleration x2' used: measured, or the nominal f + b u."""
     @property
-    def l(self) -> float:  # noqa: E743
+    def l(self) -> _V:  # noqa: E743
         """The terminal function l(t) (eq. 7)."""
     @property
-    def l_dot(self) -> float:
+    def l_dot(self) -> _V:
         """l'(t)."""
     @property
-    def l_ddot(self) -> float:
+    def l_ddot(self) -> _V:
         """l''(t)."""
     @property
-    def l_dddot(self) -> float:
+    def l_dddot(self) -> _V:
         """l'''(t)."""
     @property
-    def s(self) -> float:
+    def s(self) -> _V:
         """Dynamic sliding surface s (eq. 4)."""
     @property
-    def s_dot(self) -> float:
+    def s_dot(self) -> _V:
         """Its derivative s' (eq. 16)."""
     @property
-    def sigma(self) -> float:
+    def sigma(self) -> _V:
         """PID sliding manifold sigma (eq. 11)."""
     @property
-    def chi_hat(self) -> float:
+    def chi_hat(self) -> _V:
         """The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update."""
     @property
-    def chi_hat_dot(self) -> float:
+    def chi_hat_dot(self) -> _V:
         """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
     @property
-    def saturated(self) -> bool:
+    def saturated(self) -> bool | npt.NDArray[np.bool_]:
         """True while the output limit holds u."""
-    def as_dict(self) -> dict[str, float | bool]:
+    @property
+    def channels(self) -> int | None:
+        """The number of channels N, or None for a step of the scalar controller."""
+    def as_dict(self) -> dict[str, object]:
         """The fields as a dict {name: value}."""
+    def __len__(self) -> int:
+        """N (N channels only)."""
+    def __getitem__(self, i: int) -> StepOutput[float]:
+        """Channel i's outputs (N channels only)."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
-class Controller:
+class Controller(Generic[_V]):
     """The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 
     Controller() is the paper's controller with the recommended bounded adaptation (chi^ <= 2
     Lambda_max, leakage 1 / (5 disturbance_period)); Controller.paper(T) is the paper's law (22)
-    exactly. Every keyword left out (or None) keeps its default.
+    exactly. Every keyword left out (or None) keeps its default. With channels=N (or per-channel
+    settings) it is the N-channel controller: its state and outputs are (N,) arrays, each setting
+    a list of the channels' values; begin, rates and the estimator support one channel only.
     """
 
+    @overload
     def __init__(
-        self,
+        self: Controller[float],
         gains: Gains | None = None,
         *,
+        channels: None = None,
         terminal_time: float | None = ...,
         adaptation: Literal["recommended", "paper", "fixed"] | None = ...,
         switching: Literal["saturation", "sign"] | None = ...,
@@ -350,26 +369,50 @@ class Controller:
         u0: float | None = ...,
         output_limit: float | None = ...,
         min_input_gain: float | None = ...,
+    ) -> None: ...
+    @overload
+    def __init__(
+        self: Controller[npt.NDArray[np.float64]],
+        gains: _PerChannel[Gains] | None = None,
+        *,
+        channels: int | None = None,
+        terminal_time: _PerChannel[float] | None = ...,
+        adaptation: _PerChannel[Literal["recommended", "paper", "fixed"]] | None = ...,
+        switching: _PerChannel[Literal["saturation", "sign"]] | None = ...,
+        phi: _PerChannel[float] | None = ...,
+        psi: _PerChannel[float] | None = ...,
+        chi_hat0: _PerChannel[float] | None = ...,
+        chi: _PerChannel[float] | None = ...,
+        dead_zone: _PerChannel[float] | None = ...,
+        leakage: _PerChannel[float] | None = ...,
+        chi_hat_max: _PerChannel[float] | None = ...,
+        d_max: _PerChannel[float] | None = ...,
+        d_rate_max: _PerChannel[float] | None = ...,
+        disturbance_period: _PerChannel[float] | None = ...,
+        u0: _PerChannel[float] | None = ...,
+        output_limit: _PerChannel[float] | None = ...,
+        min_input_gain: _PerChannel[float] | None = ...,
     ) -> None:
         """Defaults: the paper's gains, T = 1 s, adaptation "recommended" ("fixed" when chi is
         given), saturation with phi 0.05, psi 4.5, chi^(0) 0, d_max 1.2, d_rate_max 1.6,
         disturbance_period 2 pi / 1.5 s, u0 0, no output limit, min_input_gain sqrt(eps). Raises
-        DsmcError for an invalid value, DsmcTypeError for keywords that do not go together."""
+        DsmcError for an invalid value, DsmcTypeError for keywords that do not go together. N
+        channels: channels=N, or gains or any setting as a sequence of N (the others shared)."""
     @staticmethod
-    def paper(terminal_time: float | None = None) -> Controller:
+    def paper(terminal_time: float | None = None) -> Controller[float]:
         """The paper's controller exactly (Section 4, its adaptation (22) unbounded), T = 1 s by default."""
     def step(
         self,
         t: float,
-        x: _Vector | float,
-        reference: _Reference | _Vector,
-        plant: Model | InvertedPendulum | Plant,
+        x: _Vector | float | _State,
+        reference: _Reference | _Vector | _References,
+        plant: Model | InvertedPendulum | Plant | MultiModel | TwoLinkArm | DecoupledPendulums | MultiPlant,
         dt: float,
-        acceleration: float | None = None,
+        acceleration: float | _Vector | None = None,
         *,
         estimator: Estimator | None = None,
         check_model: bool = True,
-    ) -> StepOutput:
+    ) -> StepOutput[_V]:
         """One sample: the law at x (the position x1 alone with an estimator, which this steps
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
@@ -397,7 +440,7 @@ class Controller:
         acceleration: float | None = None,
         *,
         check_model: bool = True,
-    ) -> tuple[tuple[float, float, float], StepOutput]:
+    ) -> tuple[tuple[float, float, float], StepOutput[float]]:
         """The continuous-time law: ((u', s, chi^'), outputs) at states (u, int(s), chi^),
         elapsed seconds after the controller's present state; states projected first, all rates
         0 while u pushes past the output limit. Changes nothing; needs a fitted controller."""
@@ -405,91 +448,96 @@ class Controller:
         """Back to the initial state (u = u0, chi^ = chi^(0)); the next step fits a new terminal function."""
     def retarget(self) -> None:
         """A bumpless change of reference: the next step fits a new terminal function, u goes on."""
-    def start_from(self, u: float) -> None:
+    def start_from(self, u: float | _Vector) -> None:
         """A bumpless start from the actuator's present u: the initial state with u in place of u0."""
     def reconfigure(
         self,
-        gains: Gains | None = None,
+        gains: _PerChannel[Gains] | None = None,
         *,
-        terminal_time: float | None = ...,
-        adaptation: Literal["recommended", "paper", "fixed"] | None = ...,
-        switching: Literal["saturation", "sign"] | None = ...,
-        phi: float | None = ...,
-        psi: float | None = ...,
-        chi_hat0: float | None = ...,
-        chi: float | None = ...,
-        dead_zone: float | None = ...,
-        leakage: float | None = ...,
-        chi_hat_max: float | None = ...,
-        d_max: float | None = ...,
-        d_rate_max: float | None = ...,
-        disturbance_period: float | None = ...,
-        u0: float | None = ...,
-        output_limit: float | None = ...,
-        min_input_gain: float | None = ...,
+        terminal_time: _PerChannel[float] | None = ...,
+        adaptation: _PerChannel[Literal["recommended", "paper", "fixed"]] | None = ...,
+        switching: _PerChannel[Literal["saturation", "sign"]] | None = ...,
+        phi: _PerChannel[float] | None = ...,
+        psi: _PerChannel[float] | None = ...,
+        chi_hat0: _PerChannel[float] | None = ...,
+        chi: _PerChannel[float] | None = ...,
+        dead_zone: _PerChannel[float] | None = ...,
+        leakage: _PerChannel[float] | None = ...,
+        chi_hat_max: _PerChannel[float] | None = ...,
+        d_max: _PerChannel[float] | None = ...,
+        d_rate_max: _PerChannel[float] | None = ...,
+        disturbance_period: _PerChannel[float] | None = ...,
+        u0: _PerChannel[float] | None = ...,
+        output_limit: _PerChannel[float] | None = ...,
+        min_input_gain: _PerChannel[float] | None = ...,
     ) -> None:
         """A bumpless change of settings: the constructor's keywords, each replacing the present
         value; u and chi^ go on and the next step fits a new terminal function."""
-    def copy(self) -> Controller:
+    def copy(self) -> Controller[_V]:
         """An independent copy, state included."""
+    def channel(self, i: int) -> Controller[float]:
+        """A scalar Controller with channel i's settings, in its initial state."""
+    @property
+    def channels(self) -> int | None:
+        """The number of channels N, or None for the scalar controller."""
     def __eq__(self, other: object) -> bool: ...
     @property
-    def state(self) -> ControllerState:
+    def state(self) -> ControllerState | list[ControllerState]:
         """The integrated states (u, int(s), chi^)."""
     @property
-    def u(self) -> float:
+    def u(self) -> _V:
         """The control u held now."""
     @property
-    def integral_s(self) -> float:
+    def integral_s(self) -> _V:
         """The integral of s in sigma (eq. 11), since the last fit."""
     @property
-    def chi_hat(self) -> float:
+    def chi_hat(self) -> _V:
         """The switching gain now."""
     @property
     def elapsed(self) -> float | None:
         """The time since the terminal function was fitted, from the steps' dt (held at T once it
         has ended); None until the next step fits it."""
     @property
-    def gains(self) -> Gains:
+    def gains(self) -> _Setting[Gains]:
         """The gains."""
     @property
-    def terminal_time(self) -> float:
+    def terminal_time(self) -> _Setting[float]:
         """The terminal time T, s (eq. 7)."""
     @property
-    def switching(self) -> Literal["saturation", "sign"]:
+    def switching(self) -> _Setting[Literal["saturation", "sign"]]:
         """"saturation" (eq. 28) or "sign" (eq. 13)."""
     @property
-    def phi(self) -> float | None:
+    def phi(self) -> _Setting[float | None]:
         """The boundary-layer thickness Phi, or None for sign switching."""
     @property
-    def adaptive(self) -> bool:
+    def adaptive(self) -> _Setting[bool]:
         """True for the adaptive chi^ (eq. 22), False for a fixed chi."""
     @property
-    def psi(self) -> float | None:
+    def psi(self) -> _Setting[float | None]:
         """The adaptation rate psi, or None for a fixed chi."""
     @property
-    def chi_hat0(self) -> float | None:
+    def chi_hat0(self) -> _Setting[float | None]:
         """The initial estimate chi^(0), or None for a fixed chi."""
     @property
-    def chi(self) -> float | None:
+    def chi(self) -> _Setting[float | None]:
         """The fixed switching gain chi, or None when adaptive."""
     @property
-    def dead_zone(self) -> float | None:
+    def dead_zone(self) -> _Setting[float | None]:
         """The dead zone of the adaptation (0: none), or None for a fixed chi."""
     @property
-    def leakage(self) -> float | None:
+    def leakage(self) -> _Setting[float | None]:
         """The leakage rho of the adaptation, 1/s (0: none), or None for a fixed chi."""
     @property
-    def chi_hat_max(self) -> float | None:
+    def chi_hat_max(self) -> _Setting[float | None]:
         """The upper bound on chi^, or None (no bound, or a fixed chi)."""
     @property
-    def u0(self) -> float:
+    def u0(self) -> _Setting[float]:
         """u(0), the control before the first step."""
     @property
-    def output_limit(self) -> float | None:
+    def output_limit(self) -> _Setting[float | None]:
         """The bound u_max on |u|, or None."""
     @property
-    def min_input_gain(self) -> float:
+    def min_input_gain(self) -> _Setting[float]:
         """A step fails where |b(x, t)| < min_input_gain."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
@@ -497,7 +545,9 @@ class Controller:
 @final
 class Simulation:
     """The recorded signals of a simulation, one entry per sample, as NumPy arrays (a signal left
-    out of simulate's `record` is None), the controller as the run left it, and the settings."""
+    out of simulate's `record` is None), the controller as the run left it, and the settings.
+    The shapes are the scalar controller's; an N-channel run adds a channel axis: x (n, 2, N),
+    u and the other signals (n, N), reference and terminal (n, N, 4)."""
 
     @property
     def t(self) -> _F64:
@@ -505,6 +555,15 @@ class Simulation:
     @property
     def x(self) -> _F64 | None:
         """The true plant state (x1, x2), shape (n, 2)."""
+    @property
+    def x1(self) -> _F64 | None:
+        """The positions x[:, 0]."""
+    @property
+    def x2(self) -> _F64 | None:
+        """The velocities x[:, 1]."""
+    @property
+    def channels(self) -> int | None:
+        """The number of channels N, or None for the scalar controller's run."""
     @property
     def u(self) -> _F64 | None:
         """The control (continuous: u(t); sampled: the value held over [t, t + dt])."""
@@ -554,7 +613,7 @@ class Simulation:
     def terminal(self) -> _F64 | None:
         """The terminal function (l, l', l'', l'''), shape (n, 4)."""
     @property
-    def controller(self) -> Controller | Smc | SuperTwisting | Pid:
+    def controller(self) -> Controller[float] | Controller[npt.NDArray[np.float64]] | Smc | SuperTwisting | Pid:
         """The controller as the run left it: a new object of the class passed in."""
     @property
     def settings(self) -> dict[str, object]:
@@ -573,10 +632,10 @@ _Signal = Literal[
 ]
 
 def simulate(
-    controller: Controller | Smc | SuperTwisting | Pid,
-    plant: InvertedPendulum | Plant,
-    reference: _Reference,
-    x0: _Vector,
+    controller: Controller[float] | Controller[npt.NDArray[np.float64]] | Smc | SuperTwisting | Pid,
+    plant: InvertedPendulum | Plant | TwoLinkArm | DecoupledPendulums | MultiPlant,
+    reference: _Reference | _References,
+    x0: _Vector | _State,
     *,
     horizon: float,
     dt: float,
@@ -600,19 +659,17 @@ def simulate(
     never changed: the run's end is sim.controller. `record_every=k` keeps every k-th sample;
     `windows=L` puts the metrics of each window (t0 + k L, t0 + (k + 1) L] in sim.windows (options
     after, band, cutoff_hz as in metrics). A Python plant is checked once by
-    dsmc.modeling.check_model unless check_model=False."""
+    dsmc.modeling.check_model unless check_model=False. An N-channel controller runs on a
+    TwoLinkArm, DecoupledPendulums or MultiPlant from x0 of shape (2, N), references one per
+    channel or shared; noise, estimator, warmup and windows support one channel only."""
 
 # N coupled channels (issue 6) ------------------------------------------------------------------
 
-from typing import TypeVar  # noqa: E402
-
-_T = TypeVar("_T")
 _F64_2 = npt.NDArray[np.float64]
 _Matrix = Sequence[_Vector] | npt.NDArray[np.floating]
 _State = Sequence[_Vector] | npt.NDArray[np.floating]
 _ChannelReference = Sine | float | _ReferenceFunction
 _References = _ChannelReference | Sequence[_ChannelReference | _Vector] | npt.NDArray[np.floating]
-_PerChannel = _T | Sequence[_T | None] | npt.NDArray[np.floating]
 
 @final
 class MultiModel:
@@ -811,241 +868,6 @@ class DecoupledPendulums:
     def __len__(self) -> int: ...
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-@final
-class MultiStepOutput:
-    """Everything one N-channel step computed: each field an (N,) array; [i] is channel i's StepOutput."""
-
-    @property
-    def u(self) -> _F64:
-        """The controls to hold until the next step: u(t + dt)."""
-    @property
-    def u_dot(self) -> _F64:
-        """u' as integrated."""
-    @property
-    def u_dot_equivalent(self) -> _F64:
-        """Part of u' that cancels the nominal dynamics."""
-    @property
-    def u_dot_reaching(self) -> _F64:
-        """Part of u' from the reaching laws."""
-    @property
-    def u_dot_switching(self) -> _F64:
-        """Part of u' from the switching terms."""
-    @property
-    def e(self) -> _F64:
-        """Tracking errors e = x1 - x1d."""
-    @property
-    def e_dot(self) -> _F64:
-        """Tracking error rates e' = x2 - x1d'."""
-    @property
-    def acceleration(self) -> _F64:
-        """The accelerations x2' used."""
-    @property
-    def l(self) -> _F64:  # noqa: E743
-        """The terminal functions l_i(t) (eq. 7)."""
-    @property
-    def l_dot(self) -> _F64:
-        """l_i'(t)."""
-    @property
-    def l_ddot(self) -> _F64:
-        """l_i''(t)."""
-    @property
-    def l_dddot(self) -> _F64:
-        """l_i'''(t)."""
-    @property
-    def s(self) -> _F64:
-        """Dynamic sliding surfaces s_i (eq. 4)."""
-    @property
-    def s_dot(self) -> _F64:
-        """Their derivatives s_i' (eq. 16)."""
-    @property
-    def sigma(self) -> _F64:
-        """PID sliding manifolds sigma_i (eq. 11)."""
-    @property
-    def chi_hat(self) -> _F64:
-        """The switching gains used, before this step's update."""
-    @property
-    def chi_hat_dot(self) -> _F64:
-        """chi^_i' = psi_i |sigma_i| (eq. 22, less any dead zone, leakage or bound)."""
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]:
-        """True where the output limit holds u."""
-    def as_dict(self) -> dict[str, npt.NDArray[np.generic]]:
-        """The fields as a dict {name: (N,) array}."""
-    def __len__(self) -> int: ...
-    def __getitem__(self, i: int) -> StepOutput: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-class MultiController:
-    """The adaptive PID dynamic sliding mode controller for N coupled channels (N = 1, 2 or 3).
-
-    Each channel is Controller(gains_i, **settings_i): every keyword given once for all channels
-    or per channel; a None entry is Controller's default (the recommended adaptation).
-    """
-
-    def __init__(
-        self,
-        gains: _PerChannel[Gains] | None = None,
-        *,
-        channels: int | None = None,
-        terminal_time: _PerChannel[float] | None = None,
-        switching: _PerChannel[Literal["saturation", "sign"]] | None = None,
-        phi: _PerChannel[float] | None = None,
-        psi: _PerChannel[float] | None = None,
-        chi_hat0: _PerChannel[float] | None = None,
-        chi: _PerChannel[float] | None = None,
-        dead_zone: _PerChannel[float] | None = None,
-        leakage: _PerChannel[float] | None = None,
-        chi_hat_max: _PerChannel[float] | None = None,
-        u0: _PerChannel[float] | None = None,
-        output_limit: _PerChannel[float] | None = None,
-        min_input_gain: _PerChannel[float] | None = None,
-    ) -> None: ...
-    def step(
-        self,
-        t: float,
-        x: _State,
-        reference: _References,
-        plant: MultiModel | TwoLinkArm | DecoupledPendulums | MultiPlant,
-        dt: float,
-        acceleration: _Vector | None = None,
-    ) -> MultiStepOutput:
-        """One sample: the law at (t, x) with one LU solve with B, then u, int(s), chi^ over dt."""
-    def reset(self) -> None:
-        """Back to the initial state; the next step fits new terminal functions."""
-    def retarget(self) -> None:
-        """A bumpless change of references: the next step fits new terminal functions to every channel."""
-    def start_from(self, u: _Vector) -> None:
-        """A bumpless start from the actuators' present outputs u (N numbers)."""
-    def copy(self) -> MultiController:
-        """An independent copy, state included."""
-    def channel(self, i: int) -> Controller:
-        """A scalar Controller with channel i's settings, in its initial state."""
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-    @property
-    def state(self) -> list[ControllerState]:
-        """Each channel's integrated states (u, int(s), chi^)."""
-    @property
-    def u(self) -> _F64:
-        """The controls u held now, shape (N,)."""
-    @property
-    def integral_s(self) -> _F64:
-        """The integrals of s in each sigma (eq. 11), shape (N,)."""
-    @property
-    def chi_hat(self) -> _F64:
-        """The switching gains now, shape (N,)."""
-    @property
-    def elapsed(self) -> float | None:
-        """The time since the terminal functions were fitted, from the steps' dt (held at the
-        largest T once they have ended); None until the next step fits them."""
-    @property
-    def gains(self) -> list[Gains]:
-        """Each channel's gains."""
-    @property
-    def terminal_time(self) -> list[float]:
-        """Each channel's terminal time T, s (eq. 7)."""
-    @property
-    def min_input_gain(self) -> float:
-        """The threshold on B's LU pivots: the largest of the channels' min_input_gain."""
-    def __eq__(self, other: object) -> bool: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-@final
-class MultiSimulation:
-    """The recorded signals of an N-channel simulation: (n, N) NumPy arrays, one column per channel."""
-
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-    @property
-    def t(self) -> _F64:
-        """Time, s, shape (n,)."""
-    @property
-    def x1(self) -> _F64_2:
-        """Positions x1, shape (n, N)."""
-    @property
-    def x2(self) -> _F64_2:
-        """Velocities x2, shape (n, N)."""
-    @property
-    def u(self) -> _F64_2:
-        """The controls (continuous: u(t); sampled: the values held over [t, t + dt])."""
-    @property
-    def u_dot(self) -> _F64_2:
-        """u'."""
-    @property
-    def u_dot_equivalent(self) -> _F64_2:
-        """Part of u' that cancels the nominal dynamics."""
-    @property
-    def u_dot_reaching(self) -> _F64_2:
-        """Part of u' from the reaching laws."""
-    @property
-    def u_dot_switching(self) -> _F64_2:
-        """Part of u' from the switching terms."""
-    @property
-    def e(self) -> _F64_2:
-        """Tracking errors e = x1 - x1d."""
-    @property
-    def e_dot(self) -> _F64_2:
-        """Tracking error rates e' = x2 - x1d'."""
-    @property
-    def acceleration(self) -> _F64_2:
-        """The accelerations x2' the controller used."""
-    @property
-    def s(self) -> _F64_2:
-        """Dynamic sliding surfaces s (eq. 4)."""
-    @property
-    def s_dot(self) -> _F64_2:
-        """s' (eq. 16)."""
-    @property
-    def sigma(self) -> _F64_2:
-        """PID sliding manifolds sigma (eq. 11)."""
-    @property
-    def chi_hat(self) -> _F64_2:
-        """The switching gains chi^."""
-    @property
-    def chi_hat_dot(self) -> _F64_2:
-        """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]:
-        """True where the output limit held u, shape (n, N)."""
-    @property
-    def reference(self) -> _F64:
-        """The references (x1d, x1d', x1d'', x1d'''), shape (n, N, 4)."""
-    @property
-    def terminal(self) -> _F64:
-        """The terminal functions (l, l', l'', l'''), shape (n, N, 4)."""
-    @property
-    def controller(self) -> MultiController:
-        """The controller as the run left it (a new MultiController; the one passed in is unchanged)."""
-    @property
-    def settings(self) -> dict[str, object]:
-        """mode, dt, horizon, t0, acceleration, plant_substeps, and the repr of the plant, the
-        reference and the controller."""
-    def __len__(self) -> int: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-def simulate_multi(
-    controller: MultiController,
-    plant: TwoLinkArm | DecoupledPendulums | MultiPlant,
-    reference: _References,
-    x0: _State,
-    *,
-    horizon: float,
-    dt: float,
-    mode: Literal["continuous", "sampled"] | None = None,
-    acceleration: Literal["measured", "nominal"] | None = None,
-    plant_substeps: int | None = None,
-    t0: float | None = None,
-) -> MultiSimulation:
-    """The N-channel closed loop in Rust from x0 = (x1, x2); the controller passed in is never
-    changed, the run's end is sim.controller."""
-
-# Baselines, measurement noise, metrics and parallel sweeps (issue 5) --------------------------
 
 class Smc:
     """Conventional sliding mode control on s = c e + e', with sgn or a boundary layer."""

@@ -57,7 +57,7 @@ impl<'a, 'py> ConfigArgs<'a, 'py> {
                 Some(i) => args.values[i] = Some(value),
                 None => {
                     return Err(conflict_error(&format!(
-                        "unexpected keyword {name:?}; the settings are gains, channels, {}",
+                        "unexpected keyword {name:?}; the settings are gains, {}",
                         KEYWORDS.join(", ")
                     )));
                 }

@@ -72,8 +72,15 @@ pub(crate) use pickle_by_keywords;
 
 /// [`Pickle`] for a record of results whose fields (every one listed, each a getter of the same
 /// name) are its state: restored field by field, each of its type.
+/// With `checked by check`, the record's method `check(&self, py)` must accept it too.
 macro_rules! pickle_record {
     ($class:ty, [$($field:ident),* $(,)?]) => {
+        $crate::pickle::pickle_record!($class, checked by (|_, _| Ok(())), [$($field),*]);
+    };
+    ($class:ty, checked by $check:ident, [$($field:ident),* $(,)?]) => {
+        $crate::pickle::pickle_record!($class, checked by (|r: &Self, py| r.$check(py)), [$($field),*]);
+    };
+    ($class:ty, checked by ($check:expr), [$($field:ident),* $(,)?]) => {
         impl $crate::pickle::Pickle for $class {
             fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
                 $crate::pickle::attributes(object, &[$(stringify!($field)),*])
@@ -81,6 +88,8 @@ macro_rules! pickle_record {
 
             fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
                 let record = Self { $($field: state.get_item(stringify!($field))?.extract()?),* };
+                let check: fn(&Self, Python<'py>) -> PyResult<()> = $check;
+                check(&record, py)?;
                 $crate::pickle::object(py, record)
             }
         }

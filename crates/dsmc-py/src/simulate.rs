@@ -337,15 +337,7 @@ impl Columns {
     ) -> PyResult<Simulation> {
         let chosen = self.chosen.unwrap_or_else(Selection::all);
         let (n, channels) = (self.t.len(), self.channels);
-        let shape = |k: usize, channel_first: bool| -> Vec<usize> {
-            match (channels, k) {
-                (None, 1) => vec![n],
-                (None, k) => vec![n, k],
-                (Some(c), 1) => vec![n, c],
-                (Some(c), k) if channel_first => vec![n, c, k],
-                (Some(c), k) => vec![n, k, c],
-            }
-        };
+        let shape = |k: usize, channel_first: bool| shape_of(n, channels, k, channel_first);
         let one = |name: &str, v: Vec<f64>| array(py, chosen.has(name), &shape(1, true), v);
         Ok(Simulation {
             x: array(py, chosen.has("x"), &shape(2, false), self.x)?,
@@ -370,6 +362,57 @@ impl Columns {
             settings,
             windows,
         })
+    }
+}
+
+/// The shape of a signal with `k` components (1, 2 for x, 4 for the reference) over `n` samples of
+/// one channel (`channels` None) or N: the channel axis before the components, or after them
+/// (`channel_first` false: x, as x0 is (2, N)).
+fn shape_of(n: usize, channels: Option<usize>, k: usize, channel_first: bool) -> Vec<usize> {
+    match (channels, k) {
+        (None, 1) => vec![n],
+        (None, k) => vec![n, k],
+        (Some(c), 1) => vec![n, c],
+        (Some(c), k) if channel_first => vec![n, c, k],
+        (Some(c), k) => vec![n, k, c],
+    }
+}
+
+impl Simulation {
+    /// Every recorded signal has the shape of its run (a pickle restored must, too).
+    fn check_shapes(&self, py: Python<'_>) -> PyResult<()> {
+        let (n, channels) = (self.t.bind(py).len(), self.channels(py));
+        let one = [
+            ("u", &self.u),
+            ("u_dot", &self.u_dot),
+            ("u_dot_equivalent", &self.u_dot_equivalent),
+            ("u_dot_reaching", &self.u_dot_reaching),
+            ("u_dot_switching", &self.u_dot_switching),
+            ("e", &self.e),
+            ("e_dot", &self.e_dot),
+            ("acceleration", &self.acceleration),
+            ("s", &self.s),
+            ("s_dot", &self.s_dot),
+            ("sigma", &self.sigma),
+            ("chi_hat", &self.chi_hat),
+            ("chi_hat_dot", &self.chi_hat_dot),
+        ];
+        let check = |name: &str, got: Option<&[usize]>, k: usize, first: bool| -> PyResult<()> {
+            let want = shape_of(n, channels, k, first);
+            match got {
+                Some(got) if got != want.as_slice() => {
+                    Err(value_error(format!("{name} has shape {got:?}, not {want:?}")))
+                }
+                _ => Ok(()),
+            }
+        };
+        for (name, a) in one {
+            check(name, a.as_ref().map(|a| a.bind(py).shape()), 1, true)?;
+        }
+        check("saturated", self.saturated.as_ref().map(|a| a.bind(py).shape()), 1, true)?;
+        check("x", self.x.as_ref().map(|a| a.bind(py).shape()), 2, false)?;
+        check("reference", self.reference.as_ref().map(|a| a.bind(py).shape()), 4, true)?;
+        check("terminal", self.terminal.as_ref().map(|a| a.bind(py).shape()), 4, true)
     }
 }
 
@@ -848,6 +891,7 @@ pub fn count(
 
 crate::pickle::pickle_record!(
     Simulation,
+    checked by check_shapes,
     [
         t,
         x,
