@@ -399,8 +399,9 @@ class Controller(Generic[_V]):
         DsmcError for an invalid value, DsmcTypeError for keywords that do not go together. N
         channels: channels=N, or gains or any setting as a sequence of N (the others shared)."""
     @staticmethod
-    def paper(terminal_time: float | None = None) -> Controller[float]:
-        """The paper's controller exactly (Section 4, its adaptation (22) unbounded), T = 1 s by default."""
+    def paper(terminal_time: float | None = None, *, channels: int | None = None) -> Controller:
+        """The paper's controller exactly (Section 4, its adaptation (22) unbounded), T = 1 s by
+        default; channels=N: N channels of it."""
     def step(
         self,
         t: float,

@@ -1,6 +1,5 @@
-"""What a plant written in Python provides: ``Plant`` (one channel) to ``Controller.step`` and
-``simulate``, ``MultiPlant`` (N coupled channels) to ``MultiController.step`` and
-``simulate_multi``. Any object with the two methods works; it need not inherit from these.
+"""What a plant written in Python provides to ``Controller.step`` and ``simulate``: ``Plant`` for
+the scalar controller, ``MultiPlant`` for an N-channel one (``Controller(channels=N)``). Any object with the two methods works; it need not inherit from these.
 ``dsmc.model_from`` and ``dsmc.model_from_multi`` build the ``model`` method from f and b."""
 
 from __future__ import annotations
@@ -43,10 +42,10 @@ class MultiPlant(Protocol):
 
     The state is passed as ``x``, a NumPy array of shape (2, N): ``x[0]`` the positions x1,
     ``x[1]`` the velocities x2 (so ``q, q_dot = x``); the inputs ``u`` as an array of shape (N,).
-    ``TwoLinkArm`` and ``DecoupledPendulums`` have the same two methods. ``MultiController.step``
-    calls only ``model``; ``simulate_multi`` calls both, several times per step (four RK4
+    ``TwoLinkArm`` and ``DecoupledPendulums`` have the same two methods. ``Controller.step``
+    calls only ``model``; ``simulate`` calls both, several times per step (four RK4
     stages), with the GIL held. An exception raised by either method stops the simulation and is
-    raised again by ``simulate_multi``; the controller passed in is never changed.
+    raised again by ``simulate``; the controller passed in is never changed.
     """
 
     def model(self, t: float, x: npt.NDArray[np.float64]) -> MultiModel:

@@ -126,11 +126,19 @@ impl PyController {
 
     /// The paper's controller exactly (Section 4, its adaptation (22) unbounded) with terminal
     /// time T: what `python -m dsmc paper` runs. Its chi^ drifts without end over long runs.
+    /// `channels=N`: N channels of it.
     #[staticmethod]
-    #[pyo3(signature = (terminal_time=None))]
-    fn paper(terminal_time: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let t = optional_number(terminal_time, "terminal_time")?.unwrap_or(1.0);
-        Ok(Self { inner: Channels::Scalar(Controller::new(Config::paper(t)).map_err(core_error)?) })
+    #[pyo3(signature = (terminal_time=None, *, channels=None))]
+    fn paper(
+        terminal_time: Option<&Bound<'_, PyAny>>,
+        channels: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let config = Config::paper(optional_number(terminal_time, "terminal_time")?.unwrap_or(1.0));
+        let inner = match channels_argument(channels)? {
+            None => Channels::Scalar(Controller::new(config).map_err(core_error)?),
+            Some(n) => Channels::Multi(crate::multi::controller::controller(vec![config; n])?),
+        };
+        Ok(Self { inner })
     }
 
     /// One sample: evaluates the law, integrates u, int(s) and chi^ over dt (explicit Euler, u
