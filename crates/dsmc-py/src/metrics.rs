@@ -7,6 +7,22 @@ use pyo3::types::{PyDict, PyTuple};
 use crate::convert::{optional_number, real_vector};
 use crate::errors::core_error;
 
+/// A reader of one metric.
+pub type Reader = fn(&Metrics<f64>) -> f64;
+/// The names and readers of the metrics a sweep returns, in the order of `dsmc.Metrics`.
+pub const FIELDS: [(&str, Reader); 10] = [
+    ("iae", |m| m.iae),
+    ("ise", |m| m.ise),
+    ("itae", |m| m.itae),
+    ("rms_after", |m| m.rms_after),
+    ("max_after", |m| m.max_after),
+    ("settling_time", |m| m.settling_time.unwrap_or(f64::NAN)),
+    ("control_energy", |m| m.control_energy),
+    ("max_abs_u", |m| m.max_abs_u),
+    ("total_variation_u", |m| m.total_variation_u),
+    ("high_frequency_energy_u", |m| m.high_frequency_energy_u),
+];
+
 /// The metrics of one run; integrals by the trapezoidal rule over the samples.
 #[pyclass(name = "Metrics", module = "dsmc", frozen, eq, get_all)]
 #[derive(Clone, Copy, PartialEq)]

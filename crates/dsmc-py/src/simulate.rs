@@ -632,7 +632,7 @@ impl Windows {
             |f: &dyn Fn(&Window) -> f64| self.done.iter().map(f).collect::<Vec<f64>>().into_pyarray(py);
         d.set_item("t_start", column(&|w| self.t0 + w.0 as f64 * self.length))?;
         d.set_item("t_end", column(&|w| self.t0 + (w.0 + 1) as f64 * self.length))?;
-        for (name, read) in crate::studies::FIELDS {
+        for (name, read) in crate::metrics::FIELDS {
             d.set_item(name, column(&|w| read(&w.1)))?;
         }
         d.set_item("max_chi_hat", column(&|w| w.2))?;

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use crate::errors::{core_error, type_error, value_error};
 use crate::interrupt::Watch;
 use crate::laws::{Law, Loop, Sensors};
-use crate::metrics::options;
+use crate::metrics::{FIELDS, options};
 use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 use crate::simulate::{count, run_args};
@@ -125,22 +125,6 @@ fn one<P: Plant<f64>, F: Reference<f64>>(
         (Ok(_), None) => Outcome { metrics: Ok(acc.finish()), final_chi_hat },
     }
 }
-
-/// A reader of one metric.
-pub type Reader = fn(&Metrics<f64>) -> f64;
-/// The names and readers of the metrics a sweep returns, in the order of `dsmc.Metrics`.
-pub const FIELDS: [(&str, Reader); 10] = [
-    ("iae", |m| m.iae),
-    ("ise", |m| m.ise),
-    ("itae", |m| m.itae),
-    ("rms_after", |m| m.rms_after),
-    ("max_after", |m| m.max_after),
-    ("settling_time", |m| m.settling_time.unwrap_or(f64::NAN)),
-    ("control_energy", |m| m.control_energy),
-    ("max_abs_u", |m| m.max_abs_u),
-    ("total_variation_u", |m| m.total_variation_u),
-    ("high_frequency_energy_u", |m| m.high_frequency_energy_u),
-];
 
 /// The outcomes as a dict of (controllers, plants) arrays, `completed`, and `errors` per run.
 fn results<'py>(
