@@ -49,4 +49,7 @@ env PATH="$no_cargo_path" MATURIN_NO_INSTALL_RUST=1 sh -c '
   .venv/bin/python -m pip install --quiet --disable-pip-version-check --only-binary dsmc "$1[test,plot]"
   printf "wheel=%s\ncargo=none\n" "$(basename "$1")" > .venv/dsmc-installed-without-cargo
 ' sh "$wheel"
+step "Python: the type stubs against the installed extension (mypy.stubtest)"
+.venv/bin/python -m mypy.stubtest dsmc._dsmc
+
 DSMC_EXPECT_WHEEL=1 .venv/bin/python -m pytest tests/

@@ -26,8 +26,8 @@ _V = TypeVar("_V", float, npt.NDArray[np.float64])
 class Gains:
     """Gains of the surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         kp: float | None = None,
         ki: float | None = None,
@@ -37,7 +37,7 @@ class Gains:
         gamma: float | None = None,
         kappa: float | None = None,
         eta: float | None = None,
-    ) -> None:
+    ) -> Gains:
         """Each gain defaults (None) to the paper's: kp 4, ki 2, kd 1, g1 5, g2 0.6, gamma 3,
         kappa 15, eta 0.6. Every gain must lie in [1e-9, 1e9] (gamma, kappa from 0)."""
     @staticmethod
@@ -97,8 +97,8 @@ class Gains:
 class Model:
     """The nominal model at one (x, t): f, b and their first partial derivatives (eq. 2)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         f: float,
         b: float,
@@ -108,7 +108,7 @@ class Model:
         db_dx1: float | None = None,
         db_dx2: float | None = None,
         db_dt: float | None = None,
-    ) -> None:
+    ) -> Model:
         """The partials default (None) to 0; every value must be finite."""
     @property
     def f(self) -> float:
@@ -145,15 +145,15 @@ class Model:
 class Disturbance:
     """d = state_amp cos(x1) + time_amp cos(time_freq t) + input_amp sin(input_freq t) u."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         state_amp: float | None = None,
         time_amp: float | None = None,
         time_freq: float | None = None,
         input_amp: float | None = None,
         input_freq: float | None = None,
-    ) -> None:
+    ) -> Disturbance:
         """Each value defaults (None) to the paper's: 0.3, 0.2, pi, 0.1, 1.5."""
     @staticmethod
     def paper() -> Disturbance:
@@ -185,15 +185,15 @@ class Disturbance:
 class InvertedPendulum:
     """The inverted pendulum of eq. (29): angle x1 (rad), rate x2 (rad/s), force u (N)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         cart_mass: float | None = None,
         pole_mass: float | None = None,
         half_length: float | None = None,
         gravity: float | None = None,
         disturbance: Disturbance | None = None,
-    ) -> None:
+    ) -> InvertedPendulum:
         """Each value defaults (None) to the paper's: 1 kg, 0.1 kg, 0.5 m, 9.8 m/s^2, Disturbance.paper()."""
     @staticmethod
     def paper() -> InvertedPendulum:
@@ -226,9 +226,9 @@ class InvertedPendulum:
 class Sine:
     """x1d = offset + amplitude sin(omega t + phase); the paper's is 0.5 sin(t) (eq. 30)."""
 
-    def __init__(
-        self, amplitude: float, omega: float | None = None, phase: float | None = None, offset: float | None = None
-    ) -> None:
+    def __new__(
+        cls, amplitude: float, omega: float | None = None, phase: float | None = None, offset: float | None = None
+    ) -> Sine:
         """omega defaults (None) to 1 rad/s, phase and offset to 0."""
     @staticmethod
     def paper() -> Sine:
@@ -332,11 +332,12 @@ class StepOutput(Generic[_V]):
         """The fields as a dict {name: value}."""
     def __len__(self) -> int:
         """N (N channels only)."""
-    def __getitem__(self, i: int) -> StepOutput[float]:
+    def __getitem__(self, i: int, /) -> StepOutput[float]:
         """Channel i's outputs (N channels only)."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class Controller(Generic[_V]):
     """The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 
@@ -348,8 +349,8 @@ class Controller(Generic[_V]):
     """
 
     @overload
-    def __init__(
-        self: Controller[float],
+    def __new__(
+        cls,
         gains: Gains | None = None,
         *,
         channels: None = None,
@@ -369,10 +370,10 @@ class Controller(Generic[_V]):
         u0: float | None = ...,
         output_limit: float | None = ...,
         min_input_gain: float | None = ...,
-    ) -> None: ...
+    ) -> Controller[float]: ...
     @overload
-    def __init__(
-        self: Controller[npt.NDArray[np.float64]],
+    def __new__(
+        cls,
         gains: _PerChannel[Gains] | None = None,
         *,
         channels: int | None = None,
@@ -392,7 +393,7 @@ class Controller(Generic[_V]):
         u0: _PerChannel[float] | None = ...,
         output_limit: _PerChannel[float] | None = ...,
         min_input_gain: _PerChannel[float] | None = ...,
-    ) -> None:
+    ) -> Controller[npt.NDArray[np.float64]]:
         """Defaults: the paper's gains, T = 1 s, adaptation "recommended" ("fixed" when chi is
         given), saturation with phi 0.05, psi 4.5, chi^(0) 0, d_max 1.2, d_rate_max 1.6,
         disturbance_period 2 pi / 1.5 s, u0 0, no output limit, min_input_gain sqrt(eps). Raises
@@ -481,7 +482,7 @@ class Controller(Generic[_V]):
     @property
     def channels(self) -> int | None:
         """The number of channels N, or None for the scalar controller."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def state(self) -> ControllerState | list[ControllerState]:
         """The integrated states (u, int(s), chi^)."""
@@ -676,8 +677,8 @@ _References = _ChannelReference | Sequence[_ChannelReference | _Vector] | npt.ND
 class MultiModel:
     """The nominal N-channel model at one (x, t): f, B and their first partial derivatives."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         f: _Vector,
         b: _Matrix,
@@ -687,7 +688,7 @@ class MultiModel:
         db_dx1: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
         db_dx2: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
         db_dt: _Matrix | None = None,
-    ) -> None: ...
+    ) -> MultiModel: ...
     @property
     def channels(self) -> int:
         """The number of channels N."""
@@ -724,8 +725,8 @@ class MultiModel:
 class ArmDisturbance:
     """The disturbance torque at the arm's joints: a sine per joint, viscous and Coulomb friction."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         amplitude1: float = 1.0,
         amplitude2: float = 0.5,
@@ -736,7 +737,7 @@ class ArmDisturbance:
         coulomb1: float = 0.0,
         coulomb2: float = 0.0,
         coulomb_width: float = 0.01,
-    ) -> None: ...
+    ) -> ArmDisturbance: ...
     @staticmethod
     def standard() -> ArmDisturbance:
         """tau_d = (sin(pi t), 0.5 sin(1.5 t)) N m, friction off."""
@@ -779,8 +780,8 @@ class ArmDisturbance:
 class TwoLinkArm:
     """The planar two-link arm M(q) q'' + C(q, q') q' + g(q) = tau + tau_d: x1 = q, x2 = q', u = tau."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         mass1: float = 1.0,
         length1: float = 1.0,
@@ -792,7 +793,7 @@ class TwoLinkArm:
         inertia2: float | None = None,
         gravity: float = 9.81,
         disturbance: ArmDisturbance | None = None,
-    ) -> None: ...
+    ) -> TwoLinkArm: ...
     @staticmethod
     def standard() -> TwoLinkArm:
         """Two uniform 1 kg, 1 m rods, g = 9.81 m/s^2 and ArmDisturbance.standard()."""
@@ -853,7 +854,7 @@ class TwoLinkArm:
 class DecoupledPendulums:
     """N inverted pendulums side by side as one N-channel plant (B diagonal, no coupling)."""
 
-    def __init__(self, pendulums: Sequence[InvertedPendulum]) -> None: ...
+    def __new__(cls, pendulums: Sequence[InvertedPendulum]) -> DecoupledPendulums: ...
     @property
     def channels(self) -> int:
         """The number of channels N."""
@@ -870,18 +871,19 @@ class DecoupledPendulums:
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class Smc:
     """Conventional sliding mode control on s = c e + e', with sgn or a boundary layer."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         c: float | None = None,
         k: float | None = None,
         switching: Literal["sign", "saturation"] | None = None,
         phi: float | None = None,
         output_limit: float | None = None,
-    ) -> None: ...
+    ) -> Smc: ...
     def step(
         self,
         t: float,
@@ -896,7 +898,7 @@ class Smc:
         """Back to the initial state (u held = 0)."""
     def copy(self) -> Smc:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def c(self) -> float:
         """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
@@ -918,17 +920,18 @@ class Smc:
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class SuperTwisting:
     """The super-twisting algorithm on s = c e + e'; v' = -alpha sgn(s)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         c: float | None = None,
         lambda_: float | None = None,
         alpha: float | None = None,
         output_limit: float | None = None,
-    ) -> None: ...
+    ) -> SuperTwisting: ...
     def step(
         self,
         t: float,
@@ -943,7 +946,7 @@ class SuperTwisting:
         """Back to the initial state (v = 0)."""
     def copy(self) -> SuperTwisting:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def c(self) -> float:
         """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
@@ -965,17 +968,18 @@ class SuperTwisting:
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class Pid:
     """PID on the tracking error with output limit and conditional-integration anti-windup."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         kp: float | None = None,
         ki: float | None = None,
         kd: float | None = None,
         output_limit: float | None = None,
-    ) -> None: ...
+    ) -> Pid: ...
     def step(
         self,
         t: float,
@@ -990,7 +994,7 @@ class Pid:
         """Back to the initial state (integral 0, u held = 0)."""
     def copy(self) -> Pid:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def kp(self) -> float:
         """Proportional gain kp > 0 (default 62)."""
@@ -1016,8 +1020,8 @@ class Pid:
 class MeasurementNoise:
     """Seeded Gaussian white noise on what the controller measures (sampled mode only)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         x1: float | None = None,
         x2: float | None = None,
@@ -1025,7 +1029,7 @@ class MeasurementNoise:
         quantization: float | None = None,
         counts: int | None = None,
         seed: int | None = None,
-    ) -> None:
+    ) -> MeasurementNoise:
         """Standard deviations on x1, x2 and the measured acceleration (default 0), x1's
         resolution after its noise: quantization (the step q) or counts per turn (q = 2 pi /
         counts), not both; seed (default 0) of the core's SplitMix64 generator."""
@@ -1128,6 +1132,7 @@ def sweep_local(
 
 # Position-only control (issue 10) ---------------------------------------------------------------
 
+@final
 class Estimator:
     """An estimator of x2 (and x2') from the sampled position x1, and its state: made by
     dsmc.Differentiator, dsmc.Observer or dsmc.FilteredDifference."""
@@ -1155,3 +1160,40 @@ class Estimator:
         """The estimate of x2 now (0 before the first sample)."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
+
+# The module's own machinery ---------------------------------------------------------------------
+
+__all__ = [
+    "ArmDisturbance",
+    "Controller",
+    "ControllerState",
+    "DecoupledPendulums",
+    "Disturbance",
+    "Estimator",
+    "Gains",
+    "InvertedPendulum",
+    "MeasurementNoise",
+    "Metrics",
+    "Model",
+    "MultiModel",
+    "Pid",
+    "Simulation",
+    "Sine",
+    "Smc",
+    "StepOutput",
+    "SuperTwisting",
+    "TwoLinkArm",
+    "__version__",
+    "_core_study_seconds",
+    "_restore",
+    "metrics",
+    "simulate",
+    "sweep_local",
+]
+
+def _restore(name: str, state: object) -> object:
+    """Rebuilds a pickled dsmc object from its class name and state (what __reduce__ gives); the
+    N-channel names of before (MultiController, MultiStepOutput, MultiSimulation) still load."""
+
+def _core_study_seconds(mode: Literal["sampled", "continuous"], dt: float, repeats: int) -> list[float]:
+    """Seconds of each of `repeats` runs of the paper's 10 s study in dsmc-core alone (the bench's loop)."""

@@ -153,6 +153,10 @@ impl AnyController {
     }
 
     /// One step at time `t` (checked finite) of state `x` (shape (2, N)): every channel's output.
+    /// Kept out of line (and cold) so that the scalar `Controller.step` that dispatches here
+    /// compiles as it did before N channels shared its class.
+    #[cold]
+    #[inline(never)]
     pub fn step(
         &mut self,
         t: f64,
