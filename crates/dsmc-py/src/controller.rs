@@ -60,14 +60,16 @@ pub struct PyController {
     pub inner: Channels,
 }
 
-/// What a `Controller` holds: the core's scalar controller, or N channels.
+/// What a `Controller` holds: the core's scalar controller, or N channels (boxed, so that a
+/// scalar `Controller` stays the size of the core's).
+// The scalar variant is the hot path (a step a sample from Python): kept inline, not boxed.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub enum Channels {
     /// One channel with float fields: the core's scalar `Controller` (no LU).
     Scalar(Controller<f64>),
     /// N channels with (N,) arrays.
-    Multi(AnyController),
+    Multi(Box<AnyController>),
 }
 
 impl PyController {
@@ -121,7 +123,7 @@ impl PyController {
         }
         let configs =
             channel_configs(py, count.map(|n| (n, "channels".into())), gains, &items, |_| defaults(), true)?;
-        Ok(Self { inner: Channels::Multi(crate::multi::controller::controller(configs)?) })
+        Ok(Self { inner: Channels::Multi(Box::new(crate::multi::controller::controller(configs)?)) })
     }
 
     /// The paper's controller exactly (Section 4, its adaptation (22) unbounded) with terminal
@@ -136,7 +138,7 @@ impl PyController {
         let config = Config::paper(optional_number(terminal_time, "terminal_time")?.unwrap_or(1.0));
         let inner = match channels_argument(channels)? {
             None => Channels::Scalar(Controller::new(config).map_err(core_error)?),
-            Some(n) => Channels::Multi(crate::multi::controller::controller(vec![config; n])?),
+            Some(n) => Channels::Multi(Box::new(crate::multi::controller::controller(vec![config; n])?)),
         };
         Ok(Self { inner })
     }
@@ -181,11 +183,7 @@ impl PyController {
         let controller = match &mut self.inner {
             Channels::Scalar(c) => c,
             Channels::Multi(m) => {
-                if estimator.is_some() {
-                    return Err(one_channel("Controller.step with an estimator", m.channels()));
-                }
-                let outputs = m.step(t, x, reference, plant, dt, acceleration)?;
-                return Ok(StepOutput::from(outputs));
+                return m.step(t, x, reference, plant, dt, acceleration, estimator.is_some());
             }
         };
         let reference = step_reference(reference, t)?;
@@ -269,7 +267,7 @@ impl PyController {
     fn reset(&mut self) {
         match &mut self.inner {
             Channels::Scalar(c) => c.reset(),
-            Channels::Multi(m) => crate::multi::each!(m, AnyController, c => c.reset()),
+            Channels::Multi(m) => crate::multi::each!(&mut **m, AnyController, c => c.reset()),
         }
     }
 
@@ -280,7 +278,7 @@ impl PyController {
     fn retarget(&mut self) {
         match &mut self.inner {
             Channels::Scalar(c) => c.retarget(),
-            Channels::Multi(m) => crate::multi::each!(m, AnyController, c => c.retarget()),
+            Channels::Multi(m) => crate::multi::each!(&mut **m, AnyController, c => c.retarget()),
         }
     }
 
@@ -544,7 +542,7 @@ impl Pickle for PyController {
         if let Ok(saved) = state.extract::<Saved>() {
             return crate::pickle::object(
                 py,
-                Self { inner: Channels::Multi(AnyController::restored(saved)?) },
+                Self { inner: Channels::Multi(Box::new(AnyController::restored(saved)?)) },
             );
         }
         let (config, (u, integral_s, chi_hat), fit): Scalar = state.extract()?;

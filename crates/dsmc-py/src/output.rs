@@ -12,28 +12,66 @@ use crate::pickle::Pickle;
 /// Everything one controller step computed: u and the intermediates a user plots or debugs, each
 /// a float, or for N channels an (N,) array (channel i at index i; `output[i]` is channel i's
 /// scalar StepOutput).
+///
+/// The scalar output is held as flat fields, built field by field as before N channels shared
+/// the class: the compiler then writes them straight into the Python object, where a nested
+/// `Output` took two memcpy calls per `Controller.step` (3 % of benches/python_speed.py's step
+/// loop).
 #[pyclass(name = "StepOutput", module = "dsmc", frozen)]
 #[derive(Clone)]
 pub struct StepOutput {
-    outputs: Outputs,
-}
-
-/// The core's outputs of one step: one channel, or N.
-#[derive(Clone)]
-enum Outputs {
-    One(Output<f64>),
-    Many(Vec<Output<f64>>),
+    u: f64,
+    u_dot: f64,
+    u_dot_equivalent: f64,
+    u_dot_reaching: f64,
+    u_dot_switching: f64,
+    e: f64,
+    e_dot: f64,
+    acceleration: f64,
+    l: f64,
+    l_dot: f64,
+    l_ddot: f64,
+    l_dddot: f64,
+    s: f64,
+    s_dot: f64,
+    sigma: f64,
+    chi_hat: f64,
+    chi_hat_dot: f64,
+    saturated: bool,
+    /// N channels: every channel's output (the fields above are then channel 0's); None for the
+    /// scalar controller.
+    channels: Option<Box<[Output<f64>]>>,
 }
 
 impl From<Output<f64>> for StepOutput {
     fn from(o: Output<f64>) -> Self {
-        Self { outputs: Outputs::One(o) }
+        Self {
+            u: o.u,
+            u_dot: o.u_dot,
+            u_dot_equivalent: o.u_dot_equivalent,
+            u_dot_reaching: o.u_dot_reaching,
+            u_dot_switching: o.u_dot_switching,
+            e: o.e,
+            e_dot: o.e_dot,
+            acceleration: o.acceleration,
+            l: o.terminal.l,
+            l_dot: o.terminal.l1,
+            l_ddot: o.terminal.l2,
+            l_dddot: o.terminal.l3,
+            s: o.s,
+            s_dot: o.s_dot,
+            sigma: o.sigma,
+            chi_hat: o.chi_hat,
+            chi_hat_dot: o.chi_hat_dot,
+            saturated: o.saturated,
+            channels: None,
+        }
     }
 }
 
-impl From<Vec<Output<f64>>> for StepOutput {
-    fn from(outputs: Vec<Output<f64>>) -> Self {
-        Self { outputs: Outputs::Many(outputs) }
+impl<const N: usize> From<[Output<f64>; N]> for StepOutput {
+    fn from(outputs: [Output<f64>; N]) -> Self {
+        Self::of_channels(outputs.into())
     }
 }
 
@@ -72,112 +110,112 @@ impl StepOutput {
     /// The control to hold until the next step: u(t + dt), clamped to the output limit.
     #[getter]
     fn u(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.u)
+        self.field(py, self.u, |o| o.u)
     }
 
     /// u' as integrated: the law (13), or 0 while the output limit holds u.
     #[getter]
     fn u_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.u_dot)
+        self.field(py, self.u_dot, |o| o.u_dot)
     }
 
     /// Part of u' that cancels the nominal dynamics: -(kd g2 b)^-1 (kp s'_n + ki s + kd s''_n).
     #[getter]
     fn u_dot_equivalent(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.u_dot_equivalent)
+        self.field(py, self.u_dot_equivalent, |o| o.u_dot_equivalent)
     }
 
     /// Part of u' from the reaching law: -(kd g2 b)^-1 (kappa |sigma|^eta sgn(sigma) + gamma sigma).
     #[getter]
     fn u_dot_reaching(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.u_dot_reaching)
+        self.field(py, self.u_dot_reaching, |o| o.u_dot_reaching)
     }
 
     /// Part of u' from the switching term: -(kd g2 b)^-1 chi sw(sigma).
     #[getter]
     fn u_dot_switching(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.u_dot_switching)
+        self.field(py, self.u_dot_switching, |o| o.u_dot_switching)
     }
 
     /// Tracking error e = x1 - x1d.
     #[getter]
     fn e(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.e)
+        self.field(py, self.e, |o| o.e)
     }
 
     /// Tracking error rate e' = x2 - x1d'.
     #[getter]
     fn e_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.e_dot)
+        self.field(py, self.e_dot, |o| o.e_dot)
     }
 
     /// The acceleration x2' used: measured, or the nominal f + b u.
     #[getter]
     fn acceleration(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.acceleration)
+        self.field(py, self.acceleration, |o| o.acceleration)
     }
 
     /// The terminal function l(t) (eq. 7).
     #[getter]
     fn l(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.terminal.l)
+        self.field(py, self.l, |o| o.terminal.l)
     }
 
     /// l'(t).
     #[getter]
     fn l_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.terminal.l1)
+        self.field(py, self.l_dot, |o| o.terminal.l1)
     }
 
     /// l''(t).
     #[getter]
     fn l_ddot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.terminal.l2)
+        self.field(py, self.l_ddot, |o| o.terminal.l2)
     }
 
     /// l'''(t).
     #[getter]
     fn l_dddot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.terminal.l3)
+        self.field(py, self.l_dddot, |o| o.terminal.l3)
     }
 
     /// Dynamic sliding surface s (eq. 4).
     #[getter]
     fn s(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.s)
+        self.field(py, self.s, |o| o.s)
     }
 
     /// Its derivative s' (eq. 16).
     #[getter]
     fn s_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.s_dot)
+        self.field(py, self.s_dot, |o| o.s_dot)
     }
 
     /// PID sliding manifold sigma (eq. 11).
     #[getter]
     fn sigma(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.sigma)
+        self.field(py, self.sigma, |o| o.sigma)
     }
 
     /// The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update.
     #[getter]
     fn chi_hat(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.chi_hat)
+        self.field(py, self.chi_hat, |o| o.chi_hat)
     }
 
     /// chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound); 0 for a fixed chi or
     /// while the output limit holds u.
     #[getter]
     fn chi_hat_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        self.field(py, |o| o.chi_hat_dot)
+        self.field(py, self.chi_hat_dot, |o| o.chi_hat_dot)
     }
 
     /// True while the output limit holds u (anti-windup active).
     #[getter]
     fn saturated(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        match &self.outputs {
-            Outputs::One(o) => o.saturated.into_py_any(py),
-            Outputs::Many(v) => {
+        match self.channels.as_deref() {
+            None => self.saturated.into_py_any(py),
+            Some(v) => {
                 Ok(v.iter().map(|o| o.saturated).collect::<Vec<bool>>().into_pyarray(py).into_any().unbind())
             }
         }
@@ -186,17 +224,14 @@ impl StepOutput {
     /// The number of channels N, or None for a step of the scalar controller.
     #[getter]
     fn channels(&self) -> Option<usize> {
-        match &self.outputs {
-            Outputs::One(_) => None,
-            Outputs::Many(v) => Some(v.len()),
-        }
+        self.channels.as_ref().map(|v| v.len())
     }
 
     /// The fields as a dict {name: value}.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
         for (name, read) in FIELDS {
-            dict.set_item(name, self.field(py, read)?)?;
+            dict.set_item(name, self.field(py, read(&self.first()), read)?)?;
         }
         dict.set_item("saturated", self.saturated(py)?)?;
         Ok(dict)
@@ -214,14 +249,15 @@ impl StepOutput {
     }
 
     fn __repr__(&self) -> String {
-        match &self.outputs {
-            Outputs::One(o) => {
+        match self.channels.as_deref() {
+            None => {
+                let o = &self.first();
                 let fields: Vec<String> =
                     FIELDS.iter().map(|(name, read)| format!("{name}={:?}", read(o))).collect();
                 let saturated = if o.saturated { "True" } else { "False" };
                 format!("StepOutput({}, saturated={saturated})", fields.join(", "))
             }
-            Outputs::Many(v) => {
+            Some(v) => {
                 let column = |read: fn(&Output<f64>) -> f64| -> Vec<f64> { v.iter().map(read).collect() };
                 let (u, e, sigma) = (column(|o| o.u), column(|o| o.e), column(|o| o.sigma));
                 format!("StepOutput(u={u:?}, e={e:?}, sigma={sigma:?}, ...)")
@@ -235,8 +271,9 @@ impl Pickle for StepOutput {
     /// format of a pickled `MultiStepOutput`).
     fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
         let py = object.py();
-        match &object.get().outputs {
-            Outputs::One(o) => {
+        match object.get().channels.as_deref() {
+            None => {
+                let o = &object.get().first();
                 let dict = PyDict::new(py);
                 for (name, read) in FIELDS {
                     dict.set_item(name, read(o))?;
@@ -244,7 +281,7 @@ impl Pickle for StepOutput {
                 dict.set_item("saturated", o.saturated)?;
                 Ok(dict.into_any())
             }
-            Outputs::Many(v) => v.iter().map(|&o| Self::from(o)).collect::<Vec<_>>().into_bound_py_any(py),
+            Some(v) => v.iter().map(|&o| Self::from(o)).collect::<Vec<_>>().into_bound_py_any(py),
         }
     }
 
@@ -254,7 +291,7 @@ impl Pickle for StepOutput {
                 return Err(crate::errors::unsupported_channels("channels", channels.len()));
             }
             let outputs = channels.iter().map(|o| o.get().one()).collect::<PyResult<Vec<_>>>()?;
-            return crate::pickle::object(py, Self::from(outputs));
+            return crate::pickle::object(py, Self::of_channels(outputs.into_boxed_slice()));
         }
         let number = |name: &str| -> PyResult<f64> { state.get_item(name)?.extract() };
         let terminal = dsmc_core::TerminalValues {
@@ -286,30 +323,55 @@ impl Pickle for StepOutput {
 
 impl StepOutput {
     /// One field: a float, or an (N,) array.
-    fn field(&self, py: Python<'_>, read: fn(&Output<f64>) -> f64) -> PyResult<Py<PyAny>> {
-        match &self.outputs {
-            Outputs::One(o) => read(o).into_py_any(py),
-            Outputs::Many(v) => {
-                Ok(v.iter().map(read).collect::<Vec<f64>>().into_pyarray(py).into_any().unbind())
-            }
+    /// One field: `scalar` (its value for the scalar controller), or `read` of each channel.
+    fn field(&self, py: Python<'_>, scalar: f64, read: fn(&Output<f64>) -> f64) -> PyResult<Py<PyAny>> {
+        match self.channels.as_deref() {
+            None => scalar.into_py_any(py),
+            Some(v) => Ok(v.iter().map(read).collect::<Vec<f64>>().into_pyarray(py).into_any().unbind()),
         }
     }
 
     /// The channels' outputs, or the TypeError of a scalar output.
     fn many(&self) -> PyResult<&[Output<f64>]> {
-        match &self.outputs {
-            Outputs::Many(v) => Ok(v),
-            Outputs::One(_) => {
-                Err(PyTypeError::new_err("the StepOutput of a scalar controller has no channels"))
-            }
+        self.channels
+            .as_deref()
+            .ok_or_else(|| PyTypeError::new_err("the StepOutput of a scalar controller has no channels"))
+    }
+
+    /// The outputs of N channels.
+    fn of_channels(outputs: Box<[Output<f64>]>) -> Self {
+        let first = outputs[0];
+        Self { channels: Some(outputs), ..Self::from(first) }
+    }
+
+    /// The scalar output (channel 0's for N channels) as the core's.
+    fn first(&self) -> Output<f64> {
+        let terminal =
+            dsmc_core::TerminalValues { l: self.l, l1: self.l_dot, l2: self.l_ddot, l3: self.l_dddot };
+        Output {
+            u: self.u,
+            u_dot: self.u_dot,
+            u_dot_equivalent: self.u_dot_equivalent,
+            u_dot_reaching: self.u_dot_reaching,
+            u_dot_switching: self.u_dot_switching,
+            e: self.e,
+            e_dot: self.e_dot,
+            acceleration: self.acceleration,
+            terminal,
+            s: self.s,
+            s_dot: self.s_dot,
+            sigma: self.sigma,
+            chi_hat: self.chi_hat,
+            chi_hat_dot: self.chi_hat_dot,
+            saturated: self.saturated,
         }
     }
 
     /// The core's output of a scalar step.
     fn one(&self) -> PyResult<Output<f64>> {
-        match &self.outputs {
-            Outputs::One(o) => Ok(*o),
-            Outputs::Many(_) => Err(PyTypeError::new_err("a channel's StepOutput must be a scalar one")),
+        match self.channels {
+            None => Ok(self.first()),
+            Some(_) => Err(PyTypeError::new_err("a channel's StepOutput must be a scalar one")),
         }
     }
 }

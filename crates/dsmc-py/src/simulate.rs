@@ -736,7 +736,7 @@ pub fn simulate(
     let every =
         optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
     if let Ok(c) = controller.cast::<PyController>()
-        && let Channels::Multi(m) = c.borrow().inner
+        && let Channels::Multi(m) = &c.borrow().inner
     {
         let one_only = [("noise", noise), ("estimator", estimator), ("warmup", warmup), ("windows", windows)];
         if let Some((name, _)) = one_only.iter().find(|(_, v)| v.is_some_and(|v| !v.is_none())) {
@@ -747,8 +747,8 @@ pub fn simulate(
             Columns::with_capacity(config.steps / every + 1, Selection::of(record)?, Some(m.channels()))?;
         let settings = settings(py, &config, plant, reference, controller, None, None)?;
         let (finished, columns) =
-            crate::multi::simulate::simulate(py, &m, plant, reference, x0, &config, columns, every)?;
-        let controller = Py::new(py, PyController { inner: Channels::Multi(finished) })?.into_any();
+            crate::multi::simulate::simulate(py, m, plant, reference, x0, &config, columns, every)?;
+        let controller = Py::new(py, PyController { inner: Channels::Multi(Box::new(finished)) })?.into_any();
         return columns.into_simulation(py, controller, settings.unbind(), None);
     }
     let law = Law::of(controller, "controller")?;

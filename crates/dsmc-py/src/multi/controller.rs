@@ -2,7 +2,7 @@
 //! every channel, or one per channel), the step, and the state as plain data.
 
 use dsmc_core::multi::MultiFit;
-use dsmc_core::{Config, MultiConfig, MultiController, MultiMeasurement, Output, State};
+use dsmc_core::{Config, MultiConfig, MultiController, MultiMeasurement, State};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 
@@ -12,9 +12,11 @@ use super::reference::step_references;
 use super::{any_of_n, each, for_channels, supported};
 use crate::config_args::ConfigArgs;
 use crate::errors::{
-    DsmcTypeError, core_error, in_channel, internal_error, type_error, unsupported_channels, value_error,
+    DsmcTypeError, core_error, in_channel, internal_error, one_channel, type_error, unsupported_channels,
+    value_error,
 };
 use crate::gains::PyGains;
+use crate::output::StepOutput;
 use crate::pickle::{ClockState, ConfigState, TerminalState};
 
 any_of_n!(
@@ -152,11 +154,13 @@ impl AnyController {
         each!(self, AnyController, c => start_from(c, u))
     }
 
-    /// One step at time `t` (checked finite) of state `x` (shape (2, N)): every channel's output.
+    /// One step at time `t` (checked finite) of state `x` (shape (2, N)): every channel's output;
+    /// `estimator` (one was given) is the one-channel error.
     /// Kept out of line (and cold) so that the scalar `Controller.step` that dispatches here
     /// compiles as it did before N channels shared its class.
     #[cold]
     #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         t: f64,
@@ -165,7 +169,11 @@ impl AnyController {
         plant: &Bound<'_, PyAny>,
         dt: f64,
         acceleration: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Vec<Output<f64>>> {
+        estimator: bool,
+    ) -> PyResult<StepOutput> {
+        if estimator {
+            return Err(one_channel("Controller.step with an estimator", self.channels()));
+        }
         each!(self, AnyController, c => {
             let (x1, x2) = state(x, "x")?;
             let reference = step_references(reference, t)?;
@@ -174,7 +182,7 @@ impl AnyController {
                 acceleration.filter(|a| !a.is_none()).map(|a| vector(a, "acceleration")).transpose()?;
             let m = MultiMeasurement { x1, x2, acceleration };
             let outputs = c.step(&m, &reference, &model, dt).map_err(crate::errors::multi_core_error)?;
-            Ok(outputs.to_vec())
+            Ok(StepOutput::from(outputs))
         })
     }
 
