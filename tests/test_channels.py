@@ -54,6 +54,7 @@ def test_a_sequence_of_gains_or_settings_gives_the_channel_count():
         dict(adaptation="fixed", chi=[2.0, 3.0]),
         dict(adaptation="recommended", d_max=[1.2, 3.0], d_rate_max=2.0, disturbance_period=[4.0, 2.0]),
         dict(switching=["sign", "saturation"], dead_zone=[0.0, 1e-3], u0=[0.5, -0.5], output_limit=[None, 40.0]),
+        dict(switching="sign", rate_limit=[5.0, None], discretization=["implicit", "explicit"]),
     ],
 )
 def test_every_scalar_setting_is_there_per_channel(settings):
@@ -65,7 +66,7 @@ def test_every_scalar_setting_is_there_per_channel(settings):
         scalar = dsmc.Controller(**mine)
         assert multi.channel(i) == scalar, (i, mine)
         for name in ("terminal_time", "switching", "phi", "psi", "chi", "dead_zone", "leakage", "chi_hat_max",
-                     "u0", "output_limit", "adaptive"):
+                     "u0", "output_limit", "adaptive", "rate_limit", "discretization"):
             assert getattr(multi, name)[i] == getattr(scalar, name), name
 
 
@@ -118,6 +119,33 @@ def test_two_channel_run_with_the_recommended_adaptation_equals_two_scalar_runs(
         assert sim.controller.chi_hat[j] == pytest.approx(one.controller.chi_hat, rel=1e-12)
 
 
+def test_two_channel_run_with_rate_limits_and_implicit_switching_equals_two_scalar_runs():
+    """Each channel's slew limit and implicit switching (per-channel Config fields) through the
+    N-channel law's LU solve against the scalar law on the same pendulum, channel by channel; the
+    slew bound |u(t + dt) - u(t)| <= rate_limit dt holds where one is set, and binds."""
+    settings = [dict(rate_limit=4.0, discretization="implicit"), dict(rate_limit=None, discretization="explicit")]
+    multi = dsmc.Controller(channels=2, switching="sign", rate_limit=[s["rate_limit"] for s in settings],
+                            discretization=[s["discretization"] for s in settings])
+    x0 = [[X0[0], 0.2], [X0[1], 0.3]]
+    record = ["x", "u", "e", "sigma", "chi_hat", "saturated"]
+    sim = dsmc.simulate(multi, dsmc.DecoupledPendulums([PENDULUM, PENDULUM]), SINE, x0, horizon=5.0, dt=1e-3,
+                        mode="sampled", record=record)
+    for j, (x1, x2) in enumerate(zip(*x0)):
+        one = dsmc.simulate(dsmc.Controller(switching="sign", **settings[j]), PENDULUM, SINE, (x1, x2), horizon=5.0,
+                            dt=1e-3, mode="sampled", record=record)
+        for name in record:
+            mine = sim.x[:, :, j] if name == "x" else getattr(sim, name)[:, j]
+            theirs = getattr(one, name)
+            if name == "saturated":
+                assert np.array_equal(mine, theirs)
+                continue
+            scale = max(1.0, float(np.max(np.abs(theirs))))
+            np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12 * scale, err_msg=name)
+    steps = np.abs(np.diff(sim.u[:, 0]))
+    assert np.max(steps) <= 4.0 * 1e-3 * (1 + 1e-12) and np.any(sim.saturated[:, 0])
+    assert np.max(np.abs(np.diff(sim.u[:, 1]))) > 4.0 * 1e-3  # the channel without a limit moves faster
+
+
 def test_a_two_link_arm_run_with_every_keyword_for_n():
     c = dsmc.Controller(channels=2, adaptation="recommended", psi=50.0, d_max=[20.0, 20.0])
     sim = dsmc.simulate(c, dsmc.TwoLinkArm.standard(), ARM_REFERENCE, ARM_X0, horizon=2.0, dt=1e-3, mode="sampled",
@@ -138,8 +166,13 @@ def test_a_two_link_arm_run_with_every_keyword_for_n():
         lambda c: c.rates(0.0, ARM_X0, 0.0, dsmc.TwoLinkArm(), (0.0, 0.0, 0.0), 0.0),
         lambda c: c.begin(0.0, ARM_X0, 0.0, dsmc.TwoLinkArm()),
         lambda c: dsmc.sweep([c], [PENDULUM], SINE, X0, horizon=0.1, dt=1e-3),
+        lambda c: dsmc.simulate(c, dsmc.TwoLinkArm(), 0.0, ARM_X0, horizon=0.1, dt=1e-3, mode="sampled",
+                                actuator=dsmc.Actuator(lag=0.01)),
+        lambda c: c.step(0.0, ARM_X0, 0.0, dsmc.TwoLinkArm(), 1e-3, applied=[0.0, 0.0]),
+        lambda c: c.step(0.0, ARM_X0, 0.0, dsmc.TwoLinkArm(), 1e-3, saturated=True),
+        lambda c: c.set_gains(dsmc.Gains.paper()),
     ],
-    ids=["noise", "estimator", "windows", "rates", "begin", "sweep"],
+    ids=["noise", "estimator", "windows", "rates", "begin", "sweep", "actuator", "applied", "saturated", "set_gains"],
 )
 def test_what_the_core_has_for_one_channel_raises_one_error(call):
     c = dsmc.Controller(channels=2)

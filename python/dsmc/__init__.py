@@ -32,7 +32,8 @@ dsmc paper``, ``arm``, ``compare``, ``robustness``, ``tune``, ...) are the modul
 
 Optional, each with its extra: ``dsmc.control`` (``control``) makes the controller a
 continuous-time python-control block; ``dsmc.gym`` (``gym``) registers the paper's study as the
-Gymnasium environment ``dsmc/PendulumTracking-v0`` and drives CartPole-v1.
+Gymnasium environment ``dsmc/PendulumTracking-v0`` and drives CartPole-v1; ``dsmc.mujoco``
+(``mujoco``) drives plants that MuJoCo integrates, with nominal models from MuJoCo's dynamics.
 """
 
 from dsmc.errors import DsmcError, DsmcTypeError
@@ -60,6 +61,10 @@ from dsmc._deprecated import __getattr__ as __getattr__
 from dsmc._dsmc import MeasurementNoise, Metrics, Pid, Smc, SuperTwisting, metrics
 from dsmc.sweep import Sweep, sweep
 
+# Actuators as they are (issue 22): a delay, quantization, slew limit, lag and limit between the
+# controller and the plant in simulate and sweep.
+from dsmc._dsmc import Actuator, Schedule
+
 # Tuning at scale (issue 15): CMA-ES over Monte Carlo plant sets (needs the ``tune`` extra to run).
 from dsmc.tune import tune
 from dsmc.tuning import RobustCost, Space, TuneResult
@@ -70,6 +75,9 @@ from dsmc.estimators import Differentiator, Estimator, FilteredDifference, Obser
 # Plants from their f and b (the partial derivatives by automatic differentiation), and the check
 # of a hand-written model against finite differences.
 from dsmc.modeling import check_model, model_from, model_from_multi
+
+# The whole controller sized for a plant from its model, the sample time and the actuator (issue 20).
+from dsmc.design import Design, design
 
 __all__ = [
     "Controller",
@@ -102,4 +110,8 @@ __all__ += ["RobustCost", "Space", "TuneResult", "tune"]
 
 __all__ += ["Differentiator", "Estimator", "FilteredDifference", "Observer"]
 
+__all__ += ["Actuator", "Schedule"]
+
 __all__ += ["check_model", "model_from", "model_from_multi"]
+
+__all__ += ["Design", "design"]

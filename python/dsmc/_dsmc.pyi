@@ -370,6 +370,8 @@ class Controller(Generic[_V]):
         u0: float | None = ...,
         output_limit: float | None = ...,
         min_input_gain: float | None = ...,
+        rate_limit: float | None = ...,
+        discretization: Literal["explicit", "implicit"] | None = ...,
     ) -> Controller[float]: ...
     @overload
     def __new__(
@@ -393,6 +395,8 @@ class Controller(Generic[_V]):
         u0: _PerChannel[float] | None = ...,
         output_limit: _PerChannel[float] | None = ...,
         min_input_gain: _PerChannel[float] | None = ...,
+        rate_limit: _PerChannel[float] | None = ...,
+        discretization: _PerChannel[Literal["explicit", "implicit"]] | None = ...,
     ) -> Controller[npt.NDArray[np.float64]]:
         """Defaults: the paper's gains, T = 1 s, adaptation "recommended" ("fixed" when chi is
         given), saturation with phi 0.05, psi 4.5, chi^(0) 0, d_max 1.2, d_rate_max 1.6,
@@ -414,11 +418,17 @@ class Controller(Generic[_V]):
         *,
         estimator: Estimator | None = None,
         check_model: bool = True,
+        applied: float | None = None,
+        saturated: bool = False,
     ) -> StepOutput[_V]:
         """One sample: the law at x (the position x1 alone with an estimator, which this steps
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
-        first time a step uses it, unless check_model=False. On error nothing changes."""
+        first time a step uses it, unless check_model=False. `applied`: the u the actuator held
+        over the interval that just ended, continued from without winding int(s) and chi^ up;
+        `saturated=True`: it held u at a limit the controller is not told. On error nothing changes.
+        Warns once (UserWarning) when the output limit held u in more than 5 % of the steps after
+        the first second."""
     def begin(
         self,
         t: float,
@@ -472,9 +482,14 @@ class Controller(Generic[_V]):
         u0: _PerChannel[float] | None = ...,
         output_limit: _PerChannel[float] | None = ...,
         min_input_gain: _PerChannel[float] | None = ...,
+        rate_limit: _PerChannel[float] | None = ...,
+        discretization: _PerChannel[Literal["explicit", "implicit"]] | None = ...,
     ) -> None:
         """A bumpless change of settings: the constructor's keywords, each replacing the present
         value; u and chi^ go on and the next step fits a new terminal function."""
+    def set_gains(self, gains: Gains) -> None:
+        """A continuous change of gains (a schedule's, every sample): u, int(s), chi^ and the
+        terminal function go on. One channel only."""
     def copy(self) -> Controller[_V]:
         """An independent copy, state included."""
     def channel(self, i: int) -> Controller[float]:
@@ -541,6 +556,12 @@ class Controller(Generic[_V]):
     @property
     def min_input_gain(self) -> _Setting[float]:
         """A step fails where |b(x, t)| < min_input_gain."""
+    @property
+    def rate_limit(self) -> _Setting[float | None]:
+        """The bound r on |u'|, or None."""
+    @property
+    def discretization(self) -> _Setting[Literal["explicit", "implicit"]]:
+        """"explicit" (the paper's) or "implicit": how a step evaluates the switching term."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
@@ -569,6 +590,9 @@ class Simulation:
     @property
     def u(self) -> _F64 | None:
         """The control (continuous: u(t); sampled: the value held over [t, t + dt])."""
+    @property
+    def u_applied(self) -> _F64 | None:
+        """The u the plant was given: u through the actuator model (u itself without one)."""
     @property
     def u_dot(self) -> _F64 | None:
         """u'."""
@@ -609,6 +633,11 @@ class Simulation:
     def saturated(self) -> npt.NDArray[np.bool_] | None:
         """True where the output limit held u."""
     @property
+    def saturated_share(self) -> float | None:
+        """The share of the samples after the first second at which the output limit held u (every
+        sample, whatever record_every); None for a run of a second or less or of N channels. Over
+        5 %, simulate warns."""
+    @property
     def reference(self) -> _F64 | None:
         """The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4)."""
     @property
@@ -629,7 +658,7 @@ class Simulation:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 _Signal = Literal[
-    "x", "u", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration", "s",
+    "x", "u", "u_applied", "u_dot", "u_dot_equivalent", "u_dot_reaching", "u_dot_switching", "e", "e_dot", "acceleration", "s",
     "s_dot", "sigma", "chi_hat", "chi_hat_dot", "saturated", "reference", "terminal", "t",
 ]
 
@@ -655,6 +684,7 @@ def simulate(
     band: float | None = None,
     cutoff_hz: float | None = None,
     check_model: bool = True,
+    actuator: Actuator | None = None,
 ) -> Simulation:
     """The closed loop in Rust from x0 over `horizon` seconds (defaults: continuous, measured, one
     plant substep up to 100000, t0 = 0, warmup 0.05 s, record "all"). The controller passed in is
@@ -663,7 +693,61 @@ def simulate(
     after, band, cutoff_hz as in metrics). A Python plant is checked once by
     dsmc.modeling.check_model unless check_model=False. An N-channel controller runs on a
     TwoLinkArm, DecoupledPendulums or MultiPlant from x0 of shape (2, N), references one per
-    channel or shared; noise, estimator, warmup and windows support one channel only."""
+    channel or shared; noise, estimator, warmup, windows and actuator support one channel only."""
+
+@final
+class Actuator:
+    """An actuator between the controller and the plant of a sampled simulation: per sample,
+    delay (samples, at most 16), quantization, slew limit, first-order lag, limit, in that order;
+    with report_applied the controller is told what was applied."""
+
+    def __new__(
+        cls,
+        *,
+        rate_limit: float | None = None,
+        lag: float | None = None,
+        delay_samples: int | None = None,
+        quantization: float | None = None,
+        limit: float | None = None,
+        report_applied: bool = False,
+    ) -> Actuator: ...
+    @property
+    def rate_limit(self) -> float | None:
+        """The slew limit r (|du| <= r dt per sample), or None."""
+    @property
+    def lag(self) -> float | None:
+        """The lag's time constant, s, or None."""
+    @property
+    def delay_samples(self) -> int:
+        """The transport delay, in samples."""
+    @property
+    def quantization(self) -> float | None:
+        """The quantization step, or None."""
+    @property
+    def limit(self) -> float | None:
+        """The bound on the applied |u|, or None."""
+    @property
+    def report_applied(self) -> bool:
+        """Whether the controller is told the applied u."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickling, copy.copy and copy.deepcopy: the constructor's keywords."""
+
+@final
+class Schedule:
+    """Gains at breakpoints of a scheduling variable, interpolated linearly (held outside them)."""
+
+    def __new__(cls, breakpoints: Sequence[float], gains: Sequence[Gains]) -> Schedule: ...
+    def gains_at(self, p: float) -> Gains:
+        """The gains at the scheduling variable's value p."""
+    @property
+    def breakpoints(self) -> list[float]:
+        """The breakpoints."""
+    @property
+    def gains(self) -> list[Gains]:
+        """The gains at the breakpoints."""
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        """Pickling, copy.copy and copy.deepcopy: the constructor's arguments."""
 
 # N coupled channels (issue 6) ------------------------------------------------------------------
 
@@ -883,6 +967,7 @@ class Smc:
         switching: Literal["sign", "saturation"] | None = None,
         phi: float | None = None,
         output_limit: float | None = None,
+        discretization: Literal["explicit", "implicit"] | None = None,
     ) -> Smc: ...
     def step(
         self,
@@ -912,6 +997,9 @@ class Smc:
     def phi(self) -> float | None:
         """The boundary-layer thickness phi (default 0.05), or None for sign switching."""
     @property
+    def discretization(self) -> Literal["explicit", "implicit"]:
+        """"explicit" or "implicit" (solved per sample, Acary and Brogliato 2010)."""
+    @property
     def output_limit(self) -> float | None:
         """The bound on |u|, or None."""
     @property
@@ -931,6 +1019,7 @@ class SuperTwisting:
         lambda_: float | None = None,
         alpha: float | None = None,
         output_limit: float | None = None,
+        discretization: Literal["explicit", "implicit"] | None = None,
     ) -> SuperTwisting: ...
     def step(
         self,
@@ -956,6 +1045,9 @@ class SuperTwisting:
     @property
     def alpha(self) -> float:
         """alpha > 0 of v' = -alpha sgn(s) (default 3.3)."""
+    @property
+    def discretization(self) -> Literal["explicit", "implicit"]:
+        """"explicit" or "implicit" (Brogliato, Polyakov and Efimov 2020)."""
     @property
     def output_limit(self) -> float | None:
         """The bound on |u|, or None."""
@@ -1083,7 +1175,7 @@ class Metrics:
         """max |u|."""
     @property
     def total_variation_u(self) -> float:
-        """Sum of |u[k+1] - u[k]|."""
+        """Sum of |u[k+1] - u[k]| over the whole run (``after`` does not window it)."""
     @property
     def high_frequency_energy_u(self) -> float:
         """Integral of u_hp^2 dt, u high-passed at cutoff_hz."""
@@ -1102,7 +1194,9 @@ def metrics(
     cutoff_hz: float | None = None,
 ) -> Metrics:
     """The metrics of a finished run from its samples t, e, u (1-D, one length, a constant step):
-    after defaults to 0 s, band to 0.01, cutoff_hz to 5 Hz, which must lie below 1 / (2 dt)."""
+    after defaults to 0 s, band to 0.01, cutoff_hz to 5 Hz, which must lie below 1 / (2 dt).
+    ``after`` windows only ``rms_after`` and ``max_after``; every other metric is the whole run's
+    (for TV(u) over a window, pass that window's samples)."""
 
 def sweep_local(
     controllers: Sequence[Controller | Smc | SuperTwisting | Pid],
@@ -1125,6 +1219,7 @@ def sweep_local(
     threads: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     seed_offset: int = 0,
+    actuator: Actuator | None = None,
 ) -> dict[str, object]:
     """The engine of dsmc.sweep: every controller on every plant in this process, the metrics as
     (controllers, plants) arrays with completed and errors; plant j draws its noise from
@@ -1164,6 +1259,7 @@ class Estimator:
 # The module's own machinery ---------------------------------------------------------------------
 
 __all__ = [
+    "Actuator",
     "ArmDisturbance",
     "Controller",
     "ControllerState",
@@ -1177,6 +1273,7 @@ __all__ = [
     "Model",
     "MultiModel",
     "Pid",
+    "Schedule",
     "Simulation",
     "Sine",
     "Smc",
@@ -1185,6 +1282,7 @@ __all__ = [
     "TwoLinkArm",
     "__version__",
     "_core_study_seconds",
+    "_design",
     "_restore",
     "metrics",
     "simulate",
@@ -1197,3 +1295,20 @@ def _restore(name: str, state: object) -> object:
 
 def _core_study_seconds(mode: Literal["sampled", "continuous"], dt: float, repeats: int) -> list[float]:
     """Seconds of each of `repeats` runs of the paper's 10 s study in dsmc-core alone (the bench's loop)."""
+
+def _design(
+    points: Sequence[float] | npt.NDArray[np.floating],
+    times: Sequence[float] | npt.NDArray[np.floating],
+    x0: _Vector,
+    start_model: Sequence[float] | npt.NDArray[np.floating],
+    *,
+    dt: float,
+    output_limit: float,
+    d_max: float,
+    d_rate_max: float,
+    period: float,
+    noise: float | None = None,
+) -> tuple[Controller[float], dict[str, object]]:
+    """Config::design for the flat points (12 values each: the reference's four, then the model's
+    eight) at `times`, from x0 with start_model's 8 values there; noise None: state sensors, a
+    number: x1 alone with that standard deviation. The controller and a dict of the choices."""

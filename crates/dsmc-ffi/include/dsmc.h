@@ -28,14 +28,14 @@
 #include <stdint.h>
 
 /**
- * Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 136 bytes.
+ * Storage words (`uint32_t`) of a `dsmc_controller_f32`: `Controller<f32>` is 148 bytes.
  */
-#define DSMC_CONTROLLER_F32_WORDS 34
+#define DSMC_CONTROLLER_F32_WORDS 37
 
 /**
- * Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 272 bytes.
+ * Storage words (`uint64_t`) of a `dsmc_controller_f64`: `Controller<f64>` is 296 bytes.
  */
-#define DSMC_CONTROLLER_F64_WORDS 34
+#define DSMC_CONTROLLER_F64_WORDS 37
 
 /**
  * Storage words (`uint64_t`) of a `dsmc_estimator_f32`: `Estimator<f32>` is 96 bytes on a 64-bit
@@ -59,6 +59,32 @@
 #define DSMC_SWITCHING_SATURATION 2
 
 /**
+ * `dsmc_config_*.discretization`: the switching term at the sample's sigma (the paper's).
+ */
+#define DSMC_DISCRETIZATION_EXPLICIT 1
+
+/**
+ * `dsmc_config_*.discretization`: the switching term solved implicitly per sample on the model
+ * (Acary and Brogliato 2010): on the sliding set it takes the value in [-chi, chi] that lands on 0.
+ */
+#define DSMC_DISCRETIZATION_IMPLICIT 2
+
+/**
+ * `dsmc_step_actuated_*`: the actuator applied the controller's own u (as `dsmc_step_*`).
+ */
+#define DSMC_ACTUATION_COMMANDED 1
+
+/**
+ * `dsmc_step_actuated_*`: the actuator applied `applied` over the interval that just ended.
+ */
+#define DSMC_ACTUATION_APPLIED 2
+
+/**
+ * `dsmc_step_actuated_*`: the actuator held u at a limit the controller is not told of.
+ */
+#define DSMC_ACTUATION_SATURATED 3
+
+/**
  * `dsmc_config_*.adaptation`: a fixed switching gain chi (Theorem 1).
  */
 #define DSMC_ADAPTATION_FIXED 1
@@ -67,6 +93,31 @@
  * `dsmc_config_*.adaptation`: chi^' = psi |sigma| (eq. 22, Theorem 2) with the drift guard.
  */
 #define DSMC_ADAPTATION_ADAPTIVE 2
+
+/**
+ * `dsmc_design_task_*.sensors`: the controller measures x1 and x2.
+ */
+#define DSMC_SENSORS_STATE 1
+
+/**
+ * `dsmc_design_task_*.sensors`: x1 alone (with `noise`), x2 and x2' from an observer.
+ */
+#define DSMC_SENSORS_POSITION 2
+
+/**
+ * The major version: a C program built for another major version may not compile or behave alike.
+ */
+#define DSMC_VERSION_MAJOR 0
+
+/**
+ * The minor version (before 1.0, a change that breaks existing code bumps it).
+ */
+#define DSMC_VERSION_MINOR 2
+
+/**
+ * The patch version.
+ */
+#define DSMC_VERSION_PATCH 0
 
 /**
  * What a dsmc function returns: `DSMC_STATUS_OK` (0), or a negative code that names why it
@@ -142,6 +193,11 @@ enum dsmc_status
    * A simulation was stopped by its caller (simulation only; not returned by this API).
    */
   DSMC_STATUS_STOPPED = -14,
+  /**
+   * The controller does not implement what was asked of it (simulation only; not returned by
+   * this API).
+   */
+  DSMC_STATUS_UNSUPPORTED = -15,
   /**
    * A required pointer argument is NULL.
    */
@@ -264,6 +320,15 @@ typedef struct dsmc_config_f32 {
    * A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
    */
   float min_input_gain;
+  /**
+   * |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+   * while u' is clipped; +INFINITY for none. Paper: none.
+   */
+  float rate_limit;
+  /**
+   * `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+   */
+  uint32_t discretization;
 } dsmc_config_f32;
 
 /**
@@ -377,7 +442,7 @@ typedef struct dsmc_output_f32 {
    */
   float u;
   /**
-   * u' as integrated: the law (13), or 0 while the output limit holds u.
+   * u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
    */
   float u_dot;
   /**
@@ -441,7 +506,8 @@ typedef struct dsmc_output_f32 {
    */
   float chi_hat_dot;
   /**
-   * True while the output limit holds u (anti-windup active).
+   * True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+   * clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
    */
   bool saturated;
 } dsmc_output_f32;
@@ -579,6 +645,15 @@ typedef struct dsmc_config_f64 {
    * A step refuses |b| < min_input_gain (> 0). Default: sqrt(machine epsilon).
    */
   double min_input_gain;
+  /**
+   * |u'| <= rate_limit (> 0), so |u(t + dt) - u(t)| <= rate_limit dt, with int(s) and chi^ held
+   * while u' is clipped; +INFINITY for none. Paper: none.
+   */
+  double rate_limit;
+  /**
+   * `DSMC_DISCRETIZATION_EXPLICIT` (the paper's) or `DSMC_DISCRETIZATION_IMPLICIT`.
+   */
+  uint32_t discretization;
 } dsmc_config_f64;
 
 /**
@@ -692,7 +767,7 @@ typedef struct dsmc_output_f64 {
    */
   double u;
   /**
-   * u' as integrated: the law (13), or 0 while the output limit holds u.
+   * u' as integrated: the law (13) clipped to the rate limit, or 0 while the output limit holds u.
    */
   double u_dot;
   /**
@@ -756,7 +831,8 @@ typedef struct dsmc_output_f64 {
    */
   double chi_hat_dot;
   /**
-   * True while the output limit holds u (anti-windup active).
+   * True while the anti-windup holds int(s) and chi^: the output limit holds u, the rate limit
+   * clips u', or the actuator fell short of the controller's u (`dsmc_step_actuated_*`).
    */
   bool saturated;
 } dsmc_output_f64;
@@ -796,6 +872,224 @@ typedef struct dsmc_estimator_f64 {
    */
   uint64_t _storage[DSMC_ESTIMATOR_F64_WORDS];
 } dsmc_estimator_f64;
+
+/**
+ * The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+ */
+typedef struct dsmc_design_task_f32 {
+  /**
+   * The sample time dt > 0, s.
+   */
+  float dt;
+  /**
+   * The actuator's limit |u| <= output_limit (> 0).
+   */
+  float output_limit;
+  /**
+   * A bound on |d| >= 0, the model's error in x2'' units.
+   */
+  float d_max;
+  /**
+   * A bound on |d'| >= 0 (not both 0).
+   */
+  float d_rate_max;
+  /**
+   * The reference's longest period (or the run's length), s, > 0.
+   */
+  float period;
+  /**
+   * The position at the start.
+   */
+  float x1;
+  /**
+   * The velocity at the start.
+   */
+  float x2;
+  /**
+   * The model at the start, at (x1, x2, t0).
+   */
+  struct dsmc_model_f32 start_model;
+  /**
+   * `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+   */
+  uint32_t sensors;
+  /**
+   * The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+   * read for `DSMC_SENSORS_POSITION` only.
+   */
+  float noise;
+} dsmc_design_task_f32;
+
+/**
+ * The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+ * at t and f, b and their partials at (x1d(t), x1d'(t), t).
+ */
+typedef struct dsmc_design_point_f32 {
+  /**
+   * x1d and its first three derivatives at t.
+   */
+  struct dsmc_reference_f32 reference;
+  /**
+   * The model at (x1d, x1d', t).
+   */
+  struct dsmc_model_f32 model;
+} dsmc_design_point_f32;
+
+/**
+ * What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+ * `Design`).
+ */
+typedef struct dsmc_design_report_f32 {
+  /**
+   * p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+   */
+  float pole;
+  /**
+   * max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+   */
+  float required_input;
+  /**
+   * The index of the point where it is largest.
+   */
+  uint32_t required_at;
+  /**
+   * The acceleration left for the transient.
+   */
+  float transient_headroom;
+  /**
+   * max |l''| over [0, T] at the chosen T.
+   */
+  float transient_peak;
+  /**
+   * The bound on |Lambda| (eq. 14) the switching term is sized for.
+   */
+  float lambda_bound;
+  /**
+   * The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+   */
+  uint32_t observer_order;
+  /**
+   * Its L >= |d'| (for `dsmc_observer_init_*`).
+   */
+  float observer_lipschitz;
+  /**
+   * Its filtering order.
+   */
+  uint32_t observer_filtering;
+  /**
+   * Its warm-up, s: steps with the observer alone and u held at u0.
+   */
+  float warmup;
+} dsmc_design_report_f32;
+
+/**
+ * The task `dsmc_design_*` sizes a controller for (dsmc-core's `Task`).
+ */
+typedef struct dsmc_design_task_f64 {
+  /**
+   * The sample time dt > 0, s.
+   */
+  double dt;
+  /**
+   * The actuator's limit |u| <= output_limit (> 0).
+   */
+  double output_limit;
+  /**
+   * A bound on |d| >= 0, the model's error in x2'' units.
+   */
+  double d_max;
+  /**
+   * A bound on |d'| >= 0 (not both 0).
+   */
+  double d_rate_max;
+  /**
+   * The reference's longest period (or the run's length), s, > 0.
+   */
+  double period;
+  /**
+   * The position at the start.
+   */
+  double x1;
+  /**
+   * The velocity at the start.
+   */
+  double x2;
+  /**
+   * The model at the start, at (x1, x2, t0).
+   */
+  struct dsmc_model_f64 start_model;
+  /**
+   * `DSMC_SENSORS_STATE` or `DSMC_SENSORS_POSITION`.
+   */
+  uint32_t sensors;
+  /**
+   * The position measurement's standard deviation (>= 0; an encoder of step q: q / sqrt(12)),
+   * read for `DSMC_SENSORS_POSITION` only.
+   */
+  double noise;
+} dsmc_design_task_f64;
+
+/**
+ * The model on the reference at one instant (dsmc-core's `DesignPoint`): the reference's values
+ * at t and f, b and their partials at (x1d(t), x1d'(t), t).
+ */
+typedef struct dsmc_design_point_f64 {
+  /**
+   * x1d and its first three derivatives at t.
+   */
+  struct dsmc_reference_f64 reference;
+  /**
+   * The model at (x1d, x1d', t).
+   */
+  struct dsmc_model_f64 model;
+} dsmc_design_point_f64;
+
+/**
+ * What `dsmc_design_*` chose besides the configuration, and the numbers it chose from (dsmc-core's
+ * `Design`).
+ */
+typedef struct dsmc_design_report_f64 {
+  /**
+   * p0 > 0: every pole of the sliding dynamics at -p0, rad/s.
+   */
+  double pole;
+  /**
+   * max over the points of (|x1d'' - f| + d_max) / |b|, in u's unit.
+   */
+  double required_input;
+  /**
+   * The index of the point where it is largest.
+   */
+  uint32_t required_at;
+  /**
+   * The acceleration left for the transient.
+   */
+  double transient_headroom;
+  /**
+   * max |l''| over [0, T] at the chosen T.
+   */
+  double transient_peak;
+  /**
+   * The bound on |Lambda| (eq. 14) the switching term is sized for.
+   */
+  double lambda_bound;
+  /**
+   * The observer's order (2), or 0 with `DSMC_SENSORS_STATE` (no observer).
+   */
+  uint32_t observer_order;
+  /**
+   * Its L >= |d'| (for `dsmc_observer_init_*`).
+   */
+  double observer_lipschitz;
+  /**
+   * Its filtering order.
+   */
+  uint32_t observer_filtering;
+  /**
+   * Its warm-up, s: steps with the observer alone and u held at u0.
+   */
+  double warmup;
+} dsmc_design_report_f64;
 
 #ifdef __cplusplus
 extern "C" {
@@ -883,6 +1177,24 @@ dsmc_status dsmc_init_f32(struct dsmc_controller_f32 *c, const struct dsmc_confi
  * argument.
  */
 dsmc_status dsmc_step_f32(struct dsmc_controller_f32 *c, const struct dsmc_measurement_f32 *m, const struct dsmc_reference_f32 *r, const struct dsmc_model_f32 *model, float dt, struct dsmc_output_f32 *out);
+
+/**
+ * `dsmc_step_f32` told what the actuator did with the u of the previous step: `kind`
+ * `DSMC_ACTUATION_COMMANDED` is `dsmc_step_f32`; `DSMC_ACTUATION_APPLIED`, the actuator applied
+ * `applied` over the interval that just ended (a downstream limiter, an override, a current
+ * limit): the controller continues from it (clamped to its output limit) and holds int(s) and
+ * chi^ while it falls short of the controller's u in the direction the law pushes (conditional
+ * integration); `DSMC_ACTUATION_SATURATED`, the actuator held u at a limit the controller is not
+ * told of: u', int(s) and chi^ held while the law pushes |u| further. `applied` is read only for
+ * `DSMC_ACTUATION_APPLIED`.
+ *
+ * Errors, with nothing written: as `dsmc_step_f32`, an unknown `kind` (INVALID_KIND), or a
+ * non-finite `applied` (NON_FINITE).
+ *
+ * # Safety
+ * As `dsmc_step_f32`.
+ */
+dsmc_status dsmc_step_actuated_f32(struct dsmc_controller_f32 *c, const struct dsmc_measurement_f32 *m, const struct dsmc_reference_f32 *r, const struct dsmc_model_f32 *model, float dt, uint32_t kind, float applied, struct dsmc_output_f32 *out);
 
 /**
  * Computes the step `dsmc_step_f32` would take with these arguments on a copy of `*c` (which
@@ -1076,6 +1388,14 @@ dsmc_status dsmc_init_f64(struct dsmc_controller_f64 *c, const struct dsmc_confi
 dsmc_status dsmc_step_f64(struct dsmc_controller_f64 *c, const struct dsmc_measurement_f64 *m, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, struct dsmc_output_f64 *out);
 
 /**
+ * As `dsmc_step_actuated_f32`, in double precision.
+ *
+ * # Safety
+ * As `dsmc_step_f32`.
+ */
+dsmc_status dsmc_step_actuated_f64(struct dsmc_controller_f64 *c, const struct dsmc_measurement_f64 *m, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, uint32_t kind, double applied, struct dsmc_output_f64 *out);
+
+/**
  * As `dsmc_explain_step_f32`, in double precision.
  *
  * # Safety
@@ -1186,6 +1506,38 @@ dsmc_status dsmc_estimator_velocity_f64(const struct dsmc_estimator_f64 *e, doub
  * As `dsmc_step_estimated_f32`.
  */
 dsmc_status dsmc_step_estimated_f64(struct dsmc_controller_f64 *c, struct dsmc_estimator_f64 *e, double x1, const struct dsmc_reference_f64 *r, const struct dsmc_model_f64 *model, double dt, struct dsmc_output_f64 *out);
+
+/**
+ * Sizes the whole controller for a plant (dsmc-core's `Config::design`, the rules of
+ * docs/tuning.md): poles and reaching rate from `task->dt` (and the observer's bandwidth with
+ * `DSMC_SENSORS_POSITION`), u0 from the model's feedforward at the start, the shortest terminal
+ * time whose transient fits the actuator, and the switching gain, boundary layer and bounded
+ * adaptation from `d_max`, `d_rate_max` and `period`. `points[0 .. count]` is the model on the
+ * reference at instants that cover it (`points[0]` at the start): evaluate your model at
+ * (x1d(t), x1d'(t), t). Writes the configuration into `*config` (ready for `dsmc_init_f32`) and
+ * the choices into `*report` (the observer for `dsmc_observer_init_f32` with position sensors).
+ *
+ * Errors, with nothing written: OUT_OF_RANGE when the reference needs more input than 90 % of
+ * the output limit at some point ((|x1d'' - f| + d_max) / |b|: the largest over your points says
+ * where) or the start a transient no T fits; LENGTH_MISMATCH for `count` = 0;
+ * NON_FINITE, NOT_POSITIVE, NEGATIVE for an input (dt, output_limit, d_max, ...); INVALID_KIND for
+ * an unknown `sensors`; NULL or misaligned pointers. Cost: O(count) plus about 2,500 evaluations of
+ * the terminal function; no allocation.
+ *
+ * # Safety
+ * `task` is NULL or points to a readable `dsmc_design_task_f32`; `points` is NULL or points to
+ * `count` readable `dsmc_design_point_f32`; `config` and `report` are NULL or point to writable
+ * structs of their types that overlap no other argument.
+ */
+dsmc_status dsmc_design_f32(const struct dsmc_design_task_f32 *task, const struct dsmc_design_point_f32 *points, size_t count, struct dsmc_config_f32 *config, struct dsmc_design_report_f32 *report);
+
+/**
+ * As `dsmc_design_f32`, in double precision.
+ *
+ * # Safety
+ * As `dsmc_design_f32`.
+ */
+dsmc_status dsmc_design_f64(const struct dsmc_design_task_f64 *task, const struct dsmc_design_point_f64 *points, size_t count, struct dsmc_config_f64 *config, struct dsmc_design_report_f64 *report);
 
 #ifdef __cplusplus
 }  // extern "C"

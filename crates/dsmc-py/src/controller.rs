@@ -1,8 +1,8 @@
 //! The controller a Python loop calls once per sample, for one channel or N.
 
 use dsmc_core::{
-    Adaptation, Config, ControlLaw, Controller, DriftGuard, Measurement, Model, ReferenceValues, State,
-    Switching,
+    Actuation, Adaptation, Config, ControlLaw, Controller, Discretization, DriftGuard, Measurement, Model,
+    Output, ReferenceValues, State, Switching,
 };
 use numpy::IntoPyArray;
 use pyo3::IntoPyObjectExt;
@@ -16,7 +16,7 @@ use crate::estimator::PyEstimator;
 use crate::gains::PyGains;
 use crate::multi::controller::{AnyController, Saved, channel_configs, channels_argument, is_per_channel};
 use crate::output::{StepOutput, index};
-use crate::pickle::{ClockState, ConfigState, Pickle, TerminalState};
+use crate::pickle::{ClockState, Pickle, SavedConfig, TerminalState};
 use crate::plant::{model_of, state};
 use crate::reference::step_reference;
 
@@ -25,7 +25,7 @@ use crate::reference::step_reference;
 /// Controller(gains=Gains.paper(), *, channels=None, terminal_time=1.0, adaptation="recommended",
 /// switching="saturation", phi=0.05, psi=4.5, chi_hat0=0.0, chi=None, dead_zone=None,
 /// leakage=None, chi_hat_max=None, d_max=1.2, d_rate_max=1.6, disturbance_period=2 pi / 1.5,
-/// u0=0.0, output_limit=None, min_input_gain=sqrt(eps)).
+/// u0=0.0, output_limit=None, min_input_gain=sqrt(eps), rate_limit=None, discretization="explicit").
 ///
 /// Gains, boundary layer and psi default to the paper's Section 4; T = 1 s, u(0) = 0 and
 /// chi^(0) = 0 are dsmc's choices where the paper is silent. The adaptation:
@@ -41,7 +41,11 @@ use crate::reference::step_reference;
 ///
 /// `dead_zone` (no adaptation while |sigma| <= dead_zone), `leakage` and `chi_hat_max` set the
 /// remedies one by one. `switching` is "saturation" (eq. 28, boundary layer phi) or "sign" (eq.
-/// 13). `output_limit` bounds |u| (u' held at 0 while it pushes past it). A step fails where
+/// 13). `output_limit` bounds |u| (u' held at 0 while it pushes past it); `rate_limit` bounds
+/// |u'| (u' clipped inside the integration, so |u(t + dt) - u(t)| <= rate_limit dt; int(s) and chi^
+/// held while it clips). `discretization`: "explicit" (the paper's) or "implicit", the switching
+/// term solved per sample on the model (Acary and Brogliato 2010): with switching="sign" it then
+/// lands sigma on 0 instead of flipping every sample. A step fails where
 /// |b(x, t)| < min_input_gain. Raises DsmcError for an invalid value (every gain must lie in
 /// [1e-9, 1e9], T in [1e-6, 1e6] s, min_input_gain in (0, 1e9]), DsmcTypeError for keywords that
 /// do not go together.
@@ -58,6 +62,21 @@ use crate::reference::step_reference;
 #[derive(Clone)]
 pub struct PyController {
     pub inner: Channels,
+    /// The share of the steps the output limit held u, for the warning (`saturation.rs`; one
+    /// channel only).
+    pub saturation: crate::saturation::Share,
+}
+
+impl From<Channels> for PyController {
+    fn from(inner: Channels) -> Self {
+        Self { inner, saturation: Default::default() }
+    }
+}
+
+impl From<Controller<f64>> for PyController {
+    fn from(inner: Controller<f64>) -> Self {
+        Channels::Scalar(inner).into()
+    }
 }
 
 /// What a `Controller` holds: the core's scalar controller, or N channels (boxed, so that a
@@ -119,11 +138,11 @@ impl PyController {
         let per_channel = gains.is_some_and(is_per_channel) || items.iter().any(|(_, v)| is_per_channel(v));
         if count.is_none() && !per_channel {
             let config = ConfigArgs::of(gains, &items)?.config(&defaults(), true)?;
-            return Ok(Self { inner: Channels::Scalar(Controller::new(config).map_err(core_error)?) });
+            return Ok(Controller::new(config).map_err(core_error)?.into());
         }
         let configs =
             channel_configs(py, count.map(|n| (n, "channels".into())), gains, &items, |_| defaults(), true)?;
-        Ok(Self { inner: Channels::Multi(Box::new(crate::multi::controller::controller(configs)?)) })
+        Ok(Channels::Multi(Box::new(crate::multi::controller::controller(configs)?)).into())
     }
 
     /// The paper's controller exactly (Section 4, its adaptation (22) unbounded) with terminal
@@ -140,7 +159,7 @@ impl PyController {
             None => Channels::Scalar(Controller::new(config).map_err(core_error)?),
             Some(n) => Channels::Multi(Box::new(crate::multi::controller::controller(vec![config; n])?)),
         };
-        Ok(Self { inner })
+        Ok(inner.into())
     }
 
     /// One sample: evaluates the law, integrates u, int(s) and chi^ over dt (explicit Euler, u
@@ -157,17 +176,27 @@ impl PyController {
     /// step uses it (a UserWarning naming a partial that is off) unless check_model=False.
     /// `acceleration`: the measured x2', or None to use the nominal f + b u. The first call, and the first after retarget, reconfigure or start_from, fits the
     /// terminal function (s = s' = sigma = 0 there). On any error neither the controller nor the
-    /// estimator changes.
+    /// estimator changes. Once the steps span two seconds, a UserWarning says (once per controller,
+    /// until reset) when the output limit held u in more than 5 % of the steps after the first.
+    ///
+    /// `applied`: what the actuator actually held over the interval that just ended, when it
+    /// differs from this controller's u (a downstream limiter, a safety override, a manual mode):
+    /// the controller continues from it and holds int(s) and chi^ while it falls short of its own
+    /// u in the direction the law pushes (conditional integration), so that nothing winds up.
+    /// `saturated=True`, the cheap form: the actuator held u at a limit the controller is not
+    /// told of (u', int(s) and chi^ held while the law pushes |u| further).
     ///
     /// N channels: `x` has shape (2, N) (positions, then velocities), `acceleration` N numbers;
     /// `reference` per channel as a sequence of N (e.g. an (N, 4) array) or one for every channel;
     /// `plant` a Model with (N,) f and (N, N) B, a TwoLinkArm, a DecoupledPendulums, or an object
     /// with model(t, x) returning such a Model. One LU solve with B per step; the outputs are
-    /// (N,) arrays.
-    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true))]
+    /// (N,) arrays. `applied`, `saturated`, an `estimator` and the saturation warning are for one
+    /// channel only (DsmcTypeError for N).
+    #[pyo3(signature = (t, x, reference, plant, dt, acceleration=None, *, estimator=None, check_model=true, applied=None, saturated=false))]
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
+        py: Python<'_>,
         t: &Bound<'_, PyAny>,
         x: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
@@ -176,6 +205,8 @@ impl PyController {
         acceleration: Option<&Bound<'_, PyAny>>,
         estimator: Option<PyRefMut<'_, PyEstimator>>,
         check_model: bool,
+        applied: Option<&Bound<'_, PyAny>>,
+        saturated: bool,
     ) -> PyResult<StepOutput> {
         // t is checked before the reference and the model are evaluated at it, so that a NaN t is
         // named as such (and not accepted when both are given as values).
@@ -183,11 +214,25 @@ impl PyController {
         let controller = match &mut self.inner {
             Channels::Scalar(c) => c,
             Channels::Multi(m) => {
+                if saturated || applied.is_some_and(|a| !a.is_none()) {
+                    return Err(one_channel("Controller.step with applied or saturated", m.channels()));
+                }
                 return m.step(t, x, reference, plant, dt, acceleration, estimator.is_some());
             }
         };
+        let actuation = match (optional_number(applied, "applied")?, saturated) {
+            (Some(_), true) => return Err(conflict_error("give applied or saturated, not both")),
+            (Some(u), false) => Actuation::Applied(u),
+            (None, true) => Actuation::Saturated,
+            (None, false) => Actuation::Commanded,
+        };
+        if estimator.is_some() && actuation != Actuation::Commanded {
+            return Err(conflict_error(
+                "applied and saturated go with a measured state, not with an estimator",
+            ));
+        }
         let reference = step_reference(reference, t)?;
-        match estimator {
+        let out = match estimator {
             Some(mut estimator) => {
                 if acceleration.is_some_and(|a| !a.is_none()) {
                     return Err(conflict_error(
@@ -196,16 +241,19 @@ impl PyController {
                 }
                 let x1 = number(x, "x (the position x1, with an estimator)")?;
                 let model = model_of(plant, t, [x1, estimator.inner.velocity()], check_model)?;
-                let out = controller.step_estimated(&mut estimator.inner, x1, &reference, &model, dt);
-                out.map(StepOutput::from).map_err(core_error)
+                controller
+                    .step_estimated(&mut estimator.inner, x1, &reference, &model, dt)
+                    .map_err(core_error)?
             }
             None => {
                 let [x1, x2] = state(x, "x")?;
                 let model = model_of(plant, t, [x1, x2], check_model)?;
                 let m = Measurement { x1, x2, acceleration: optional_number(acceleration, "acceleration")? };
-                controller.step(&m, &reference, &model, dt).map(StepOutput::from).map_err(core_error)
+                controller.step_actuated(&m, &reference, &model, dt, actuation).map_err(core_error)?
             }
-        }
+        };
+        let limit = controller.config().output_limit;
+        counted(&mut self.saturation, py, t, limit, out)
     }
 
     /// Fits the terminal function to the errors at this measurement now, as the first step
@@ -269,6 +317,7 @@ impl PyController {
             Channels::Scalar(c) => c.reset(),
             Channels::Multi(m) => crate::multi::each!(&mut **m, AnyController, c => c.reset()),
         }
+        self.saturation = Default::default();
     }
 
     /// A bumpless change of reference or set point: the next step fits a new terminal function
@@ -336,7 +385,20 @@ impl PyController {
             Channels::Multi(m) => m.configs(),
         };
         let config = configs[index(i, configs.len())?];
-        Ok(Self { inner: Channels::Scalar(Controller::new(config).map_err(core_error)?) })
+        Ok(Controller::new(config).map_err(core_error)?.into())
+    }
+
+    /// A continuous change of gains while running, as a gain schedule makes it every sample
+    /// (`set_gains(schedule.gains_at(p))`): u, int(s), chi^ and the terminal function go on, so
+    /// gains that move continuously keep s and sigma continuous, and u never jumps. To restart s
+    /// and sigma at 0 instead, use reconfigure. Raises DsmcError for invalid gains (nothing changes).
+    fn set_gains(&mut self, gains: &Bound<'_, PyAny>) -> PyResult<()> {
+        let gains =
+            *gains.cast::<PyGains>().map_err(|_| crate::errors::type_error("gains", "a Gains", gains))?.get();
+        match &mut self.inner {
+            Channels::Scalar(c) => c.set_gains(gains.into()).map_err(core_error),
+            Channels::Multi(m) => Err(one_channel("Controller.set_gains", m.channels())),
+        }
     }
 
     /// An independent copy, state included.
@@ -489,6 +551,21 @@ impl PyController {
         self.setting(py, |c| c.min_input_gain)
     }
 
+    /// The bound r on |u'|, or None.
+    #[getter]
+    fn rate_limit(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| c.rate_limit)
+    }
+
+    /// "explicit" (the paper's) or "implicit": how a step evaluates the switching term.
+    #[getter]
+    fn discretization(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.setting(py, |c| match c.discretization {
+            Discretization::Explicit => "explicit",
+            Discretization::Implicit => "implicit",
+        })
+    }
+
     fn __repr__(&self) -> String {
         let show = |v: Option<f64>| v.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"));
         let c = match &self.inner {
@@ -538,11 +615,11 @@ impl Pickle for PyController {
     }
 
     fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        type Scalar = (ConfigState, (f64, f64, f64), Option<(TerminalState, ClockState)>);
-        if let Ok(saved) = state.extract::<Saved>() {
+        type Scalar = (SavedConfig, (f64, f64, f64), Option<(TerminalState, ClockState)>);
+        if let Ok(saved) = state.extract::<Saved<SavedConfig>>() {
             return crate::pickle::object(
                 py,
-                Self { inner: Channels::Multi(Box::new(AnyController::restored(saved)?)) },
+                Self::from(Channels::Multi(Box::new(AnyController::restored(saved)?))),
             );
         }
         let (config, (u, integral_s, chi_hat), fit): Scalar = state.extract()?;
@@ -550,8 +627,21 @@ impl Pickle for PyController {
         let fit = fit.map(|f| crate::pickle::fit_from(f, config.terminal_time)).transpose()?;
         let inner =
             Controller::from_parts(config, State { u, integral_s, chi_hat }, fit).map_err(core_error)?;
-        crate::pickle::object(py, Self { inner: Channels::Scalar(inner) })
+        crate::pickle::object(py, Self::from(inner))
     }
+}
+
+/// A step's output, counted for the saturation warning (once the steps span two seconds).
+fn counted(
+    saturation: &mut crate::saturation::Share,
+    py: Python<'_>,
+    t: f64,
+    limit: Option<f64>,
+    out: Output<f64>,
+) -> PyResult<StepOutput> {
+    saturation.push(t, out.saturated);
+    saturation.warn(py, limit, crate::saturation::SETTLE_SECONDS)?;
+    Ok(StepOutput::from(out))
 }
 
 /// The drift remedies of an adaptive controller.

@@ -1,11 +1,13 @@
 //! `dsmc._dsmc`: the Python binding of dsmc-core. Thin by design: conversions and validation of
 //! shapes here, every piece of control theory in the core, errors translated in `errors.rs`.
 
+mod actuator;
 mod baselines;
 mod bench;
 mod config_args;
 mod controller;
 mod convert;
+mod design;
 mod errors;
 mod estimator;
 mod gains;
@@ -18,6 +20,8 @@ mod output;
 mod pickle;
 mod plant;
 mod reference;
+mod saturation;
+mod schedule;
 mod simulate;
 mod studies;
 
@@ -53,6 +57,7 @@ pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResul
         gains::PyGains,
         metrics::PyMetrics,
         noise::PyMeasurementNoise,
+        crate::actuator::PyActuator,
         plant::PyModel,
         plant::PyDisturbance,
         plant::PyInvertedPendulum,
@@ -82,11 +87,15 @@ mod _dsmc {
     #[pymodule_export]
     use crate::_restore;
     #[pymodule_export]
+    use crate::actuator::PyActuator;
+    #[pymodule_export]
     use crate::baselines::{PyPid, PySmc, PySuperTwisting};
     #[pymodule_export]
     use crate::bench::_core_study_seconds;
     #[pymodule_export]
     use crate::controller::{ControllerState, PyController};
+    #[pymodule_export]
+    use crate::design::_design;
     #[pymodule_export]
     use crate::estimator::PyEstimator;
     #[pymodule_export]
@@ -107,6 +116,8 @@ mod _dsmc {
     use crate::plant::{PyDisturbance, PyInvertedPendulum, PyModel};
     #[pymodule_export]
     use crate::reference::PySine;
+    #[pymodule_export]
+    use crate::schedule::PySchedule;
     #[pymodule_export]
     use crate::simulate::{Simulation, simulate};
     #[pymodule_export]

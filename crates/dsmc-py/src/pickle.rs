@@ -5,7 +5,9 @@
 //! tampered pickle raises DsmcError and never makes an object the constructors could not.
 //! `copy.copy` and `copy.deepcopy` go through the same `__reduce__`: one path to test.
 
-use dsmc_core::{Adaptation, Clock, Config, DriftGuard, Fit, Gains, Switching, TerminalFunction};
+use dsmc_core::{
+    Adaptation, Clock, Config, Discretization, DriftGuard, Fit, Gains, Switching, TerminalFunction,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use pyo3::{PyClass, PyClassInitializer, intern};
@@ -99,9 +101,17 @@ pub(crate) use pickle_record;
 
 /// A [`Config`] as plain data: (gains kp, ki, kd, g1, g2, gamma, kappa, eta; T; phi, None for sign
 /// switching; (psi, None for a fixed chi; chi^(0) or chi; dead zone; leakage; chi^ bound); u0;
-/// output limit; min |b|).
-pub type ConfigState =
-    ([f64; 8], f64, Option<f64>, (Option<f64>, f64, f64, f64, Option<f64>), f64, Option<f64>, f64);
+/// output limit; min |b|; (rate limit, implicit discretization)).
+pub type ConfigState = (
+    [f64; 8],
+    f64,
+    Option<f64>,
+    (Option<f64>, f64, f64, f64, Option<f64>),
+    f64,
+    Option<f64>,
+    f64,
+    (Option<f64>, bool),
+);
 
 pub fn config_state(c: &Config<f64>) -> ConfigState {
     let g = c.gains;
@@ -116,11 +126,39 @@ pub fn config_state(c: &Config<f64>) -> ConfigState {
         Adaptation::Fixed { chi } => (None, chi, 0.0, 0.0, None),
     };
     let gains = [g.kp, g.ki, g.kd, g.g1, g.g2, g.gamma, g.kappa, g.eta];
-    (gains, c.terminal_time, phi, adaptation, c.u0, c.output_limit, c.min_input_gain)
+    let implicit = c.discretization == Discretization::Implicit;
+    (
+        gains,
+        c.terminal_time,
+        phi,
+        adaptation,
+        c.u0,
+        c.output_limit,
+        c.min_input_gain,
+        (c.rate_limit, implicit),
+    )
 }
 
-/// The [`Config`] of a [`ConfigState`], not yet validated (the controllers' `from_parts` do).
-pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
+/// A [`ConfigState`] as 0.1.0 pickled it, before the rate limit and the discretization.
+pub type ConfigStateBefore =
+    ([f64; 8], f64, Option<f64>, (Option<f64>, f64, f64, f64, Option<f64>), f64, Option<f64>, f64);
+
+/// A pickled configuration, of this version or of 0.1.0 (no rate limit, explicit switching), so
+/// that a controller pickled by 0.1.0 still loads.
+#[derive(FromPyObject)]
+pub enum SavedConfig {
+    Now(ConfigState),
+    Before(ConfigStateBefore),
+}
+
+/// The [`Config`] of a [`SavedConfig`], not yet validated (the controllers' `from_parts` do).
+pub fn config_from(state: SavedConfig) -> PyResult<Config<f64>> {
+    let state = match state {
+        SavedConfig::Now(state) => state,
+        SavedConfig::Before((gains, t, phi, adaptation, u0, limit, min_b)) => {
+            (gains, t, phi, adaptation, u0, limit, min_b, (None, false))
+        }
+    };
     let (
         [kp, ki, kd, g1, g2, gamma, kappa, eta],
         terminal_time,
@@ -129,6 +167,7 @@ pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
         u0,
         output_limit,
         min_input_gain,
+        (rate_limit, implicit),
     ) = state;
     let adaptation = match adaptation {
         (Some(psi), chi_hat0, dead_zone, leakage, max) => {
@@ -144,6 +183,8 @@ pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
         terminal_time,
         u0,
         output_limit,
+        rate_limit,
+        discretization: if implicit { Discretization::Implicit } else { Discretization::Explicit },
         min_input_gain,
     })
 }

@@ -21,9 +21,10 @@ use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 
 /// The signals a Simulation can hold, their columns per sample, and what each is.
-pub const SIGNALS: [(&str, usize); 18] = [
+pub const SIGNALS: [(&str, usize); 19] = [
     ("x", 2),
     ("u", 1),
+    ("u_applied", 1),
     ("u_dot", 1),
     ("u_dot_equivalent", 1),
     ("u_dot_reaching", 1),
@@ -56,6 +57,8 @@ pub struct Simulation {
     x: Option<Py<PyArrayDyn<f64>>>,
     /// The control: u(t) in continuous mode; in sampled mode the value held over [t, t + dt].
     u: Option<Py<PyArrayDyn<f64>>>,
+    /// The u the plant was given: `u` through the actuator model (equal to `u` without one).
+    u_applied: Option<Py<PyArrayDyn<f64>>>,
     /// u' (the law (13), or 0 while the output limit holds u).
     u_dot: Option<Py<PyArrayDyn<f64>>>,
     /// Part of u' that cancels the nominal dynamics.
@@ -82,6 +85,10 @@ pub struct Simulation {
     chi_hat_dot: Option<Py<PyArrayDyn<f64>>>,
     /// True where the output limit held u.
     saturated: Option<Py<PyArrayDyn<bool>>>,
+    /// The share of the samples after the first second at which the output limit held u (over
+    /// every sample, whatever `record_every`); None for a run of a second or less, or of N
+    /// channels. Over 5 %, `simulate` warns.
+    saturated_share: Option<f64>,
     /// The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4).
     reference: Option<Py<PyArrayDyn<f64>>>,
     /// The terminal function (l, l', l'', l'''), shape (n, 4) (eq. 7).
@@ -200,6 +207,7 @@ pub struct Columns {
     t: Vec<f64>,
     x: Vec<f64>,
     u: Vec<f64>,
+    u_applied: Vec<f64>,
     u_dot: Vec<f64>,
     u_dot_equivalent: Vec<f64>,
     u_dot_reaching: Vec<f64>,
@@ -263,7 +271,7 @@ impl Columns {
                 $(if chosen.has(stringify!($field)) { reserve(&mut c.$field, m.saturating_mul($k), n)?; })+
             };
         }
-        room!(x: 2, u: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
+        room!(x: 2, u: 1, u_applied: 1, u_dot: 1, u_dot_equivalent: 1, u_dot_reaching: 1, u_dot_switching: 1, e: 1, e_dot: 1,
               acceleration: 1, s: 1, s_dot: 1, sigma: 1, chi_hat: 1, chi_hat_dot: 1, reference: 4, terminal: 4);
         if chosen.has("saturated") {
             reserve(&mut c.saturated, m, n)?;
@@ -278,7 +286,7 @@ impl Columns {
         if self.x.capacity() > self.x.len() {
             self.x.extend([p.x1, p.x2]);
         }
-        self.push_output(&p.output, &p.reference);
+        self.push_output(&p.output, p.applied, &p.reference);
     }
 
     /// Appends one sample of N channels.
@@ -287,14 +295,15 @@ impl Columns {
         if self.x.capacity() > self.x.len() {
             self.x.extend(p.x1.iter().chain(p.x2.iter()));
         }
+        // N-channel runs have no actuator model: the plant gets u.
         for (o, r) in p.outputs.iter().zip(&p.reference) {
-            self.push_output(o, r);
+            self.push_output(o, o.u, r);
         }
     }
 
-    /// Appends one channel's output and reference.
+    /// Appends one channel's output, the u its plant got, and its reference.
     #[inline(always)]
-    fn push_output(&mut self, o: &dsmc_core::Output<f64>, r: &dsmc_core::ReferenceValues<f64>) {
+    fn push_output(&mut self, o: &dsmc_core::Output<f64>, applied: f64, r: &dsmc_core::ReferenceValues<f64>) {
         // Pushing within the reserved capacity never reallocates; an unchosen column has none.
         macro_rules! put {
             ($field:ident, $value:expr) => {
@@ -304,6 +313,7 @@ impl Columns {
             };
         }
         put!(u, o.u);
+        put!(u_applied, applied);
         put!(u_dot, o.u_dot);
         put!(u_dot_equivalent, o.u_dot_equivalent);
         put!(u_dot_reaching, o.u_dot_reaching);
@@ -334,6 +344,7 @@ impl Columns {
         controller: Py<PyAny>,
         settings: Py<PyDict>,
         windows: Option<Py<PyDict>>,
+        saturated_share: Option<f64>,
     ) -> PyResult<Simulation> {
         let chosen = self.chosen.unwrap_or_else(Selection::all);
         let (n, channels) = (self.t.len(), self.channels);
@@ -344,6 +355,7 @@ impl Columns {
             reference: array(py, chosen.has("reference"), &shape(4, true), self.reference)?,
             terminal: array(py, chosen.has("terminal"), &shape(4, true), self.terminal)?,
             u: one("u", self.u)?,
+            u_applied: one("u_applied", self.u_applied)?,
             u_dot: one("u_dot", self.u_dot)?,
             u_dot_equivalent: one("u_dot_equivalent", self.u_dot_equivalent)?,
             u_dot_reaching: one("u_dot_reaching", self.u_dot_reaching)?,
@@ -357,6 +369,7 @@ impl Columns {
             chi_hat: one("chi_hat", self.chi_hat)?,
             chi_hat_dot: one("chi_hat_dot", self.chi_hat_dot)?,
             saturated: array(py, chosen.has("saturated"), &shape(1, true), self.saturated)?,
+            saturated_share,
             t: self.t.into_pyarray(py).unbind(),
             controller,
             settings,
@@ -384,6 +397,7 @@ impl Simulation {
         let (n, channels) = (self.t.bind(py).len(), self.channels(py));
         let one = [
             ("u", &self.u),
+            ("u_applied", &self.u_applied),
             ("u_dot", &self.u_dot),
             ("u_dot_equivalent", &self.u_dot_equivalent),
             ("u_dot_reaching", &self.u_dot_reaching),
@@ -608,7 +622,7 @@ impl Windows {
         let empty = self.empty;
         let (_, acc, chi) = self.current.get_or_insert((index, empty, f64::NEG_INFINITY));
         *chi = chi.max(p.output.chi_hat);
-        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.output.u)
+        if let Err(e) = acc.push(p.t, p.x1 - p.reference.r, p.applied)
             && self.error.is_none()
         {
             self.error = Some(e);
@@ -643,6 +657,10 @@ impl Windows {
 /// What `run` records: columns of every `every`-th sample, and the windows' metrics.
 struct Recorder {
     columns: Columns,
+    saturation: crate::saturation::Share,
+    /// (t, x1, x2, x1d, x1d') at every `trail_every`-th sample, for `check_along_run`.
+    trail: Vec<[f64; 5]>,
+    trail_every: usize,
     every: usize,
     count: usize,
     windows: Option<Windows>,
@@ -665,6 +683,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
             recorder.columns.push(p);
         }
         recorder.count += 1;
+        recorder.saturation.push(p.t, p.output.saturated);
+        if (recorder.count - 1).is_multiple_of(recorder.trail_every) {
+            recorder.trail.push([p.t, p.x1, p.x2, p.reference.r, p.reference.r1]);
+        }
         if let Some(w) = &mut recorder.windows {
             w.push(p);
         }
@@ -681,7 +703,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// `controller`: a Controller or one of the baselines (Smc, SuperTwisting, Pid); the run starts
 /// from its present state. `plant`: an InvertedPendulum (the loop then runs without the GIL) or a
 /// Python object with model(t, x) -> Model and acceleration(t, x, u) -> float (its partials are
-/// checked once against finite differences, warning of a mismatch, unless check_model=False).
+/// checked against finite differences at x0 before the run and, after the first run with that
+/// plant object, at 24 states along the run and beside the reference, warning of a mismatch,
+/// unless check_model=False; `dsmc.modeling.check_along_run`). When u sits at the output limit in
+/// more than 5 % of the samples after the first second, a UserWarning says so (`saturated_share`).
 /// `reference`: a Sine, a number or a callable t -> (x1d, x1d', x1d'', x1d'''). `mode`:
 /// "continuous" (controller and plant integrated together by RK4, the paper's setting) or
 /// "sampled" (Controller.step every dt, the plant by `plant_substeps` RK4 steps per sample, u
@@ -693,8 +718,10 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// recorded `x` is the true state; `e` and `e_dot` are the errors the controller used. `record`:
 /// "all" (default) or the names of the signals to keep (t always); `record_every`: keep every
 /// k-th sample only (a long run). `windows`: a length L in s; `sim.windows` then holds the
-/// metrics of `metrics` (on the true error x1 - x1d and u, options `after`, `band`, `cutoff_hz`)
+/// metrics of `metrics` (on the true error x1 - x1d and the u the plant got, options `after`, `band`, `cutoff_hz`)
 /// of each window (t0 + k L, t0 + (k + 1) L], over every sample, and the largest chi^ in each.
+/// `actuator`: an Actuator between the controller's u and the plant (sampled mode): a delay,
+/// quantization, slew limit, lag and limit, what the plant got recorded as `u_applied`.
 ///
 /// N channels (a Controller with `channels`): `plant` a TwoLinkArm or a DecoupledPendulums (the
 /// loop then runs without the GIL when the references are built in too), or a Python object with
@@ -708,7 +735,7 @@ fn run<P: Plant<f64>, F: Reference<f64>>(
 /// Python plant or reference raised, KeyboardInterrupt on Ctrl-C (checked every 50 ms),
 /// MemoryError when the recording would not fit in memory.
 #[pyfunction]
-#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true))]
+#[pyo3(signature = (controller, plant, reference, x0, *, horizon, dt, mode=None, acceleration=None, plant_substeps=None, t0=None, noise=None, estimator=None, warmup=None, record=None, record_every=None, windows=None, after=None, band=None, cutoff_hz=None, check_model=true, actuator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
@@ -732,13 +759,20 @@ pub fn simulate(
     band: Option<&Bound<'_, PyAny>>,
     cutoff_hz: Option<&Bound<'_, PyAny>>,
     check_model: bool,
+    actuator: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Simulation> {
     let every =
         optional_integer(record_every, "record_every", 1..=u64::from(u32::MAX))?.unwrap_or(1) as usize;
     if let Ok(c) = controller.cast::<PyController>()
         && let Channels::Multi(m) = &c.borrow().inner
     {
-        let one_only = [("noise", noise), ("estimator", estimator), ("warmup", warmup), ("windows", windows)];
+        let one_only = [
+            ("noise", noise),
+            ("estimator", estimator),
+            ("warmup", warmup),
+            ("windows", windows),
+            ("actuator", actuator),
+        ];
         if let Some((name, _)) = one_only.iter().find(|(_, v)| v.is_some_and(|v| !v.is_none())) {
             return Err(one_channel(&format!("simulate's {name}="), m.channels()));
         }
@@ -748,13 +782,13 @@ pub fn simulate(
         let settings = settings(py, &config, plant, reference, controller, None, None)?;
         let (finished, columns) =
             crate::multi::simulate::simulate(py, m, plant, reference, x0, &config, columns, every)?;
-        let controller = Py::new(py, PyController { inner: Channels::Multi(Box::new(finished)) })?.into_any();
-        return columns.into_simulation(py, controller, settings.unbind(), None);
+        let controller = Py::new(py, PyController::from(Channels::Multi(Box::new(finished))))?.into_any();
+        return columns.into_simulation(py, controller, settings.unbind(), None, None);
     }
     let law = Law::of(controller, "controller")?;
     let x0 = state(x0, "x0")?;
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, t0, noise, estimator, warmup)?;
-    let config = args.config;
+    let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
     let start = Loop::new(law, &args.sensors).map_err(core_error)?;
     let samples = config.steps / every + 1;
     let columns = Columns::with_capacity(samples, Selection::of(record)?, None)?;
@@ -766,7 +800,11 @@ pub fn simulate(
         Some(length) => Some(Windows::new(length, config.t0, options)?),
         None => None,
     };
-    let recorder = Recorder { columns, every, count: 0, windows };
+    // States along the run for the check of a Python plant's partials (RUN_POINTS of modeling.py).
+    let trail_every = (config.steps / 16).max(1);
+    let trail = Vec::with_capacity(config.steps / trail_every + 2);
+    let recorder =
+        Recorder { columns, saturation: Default::default(), trail, trail_every, every, count: 0, windows };
     let settings = settings(py, &config, plant, reference, controller, noise, estimator)?;
 
     let plant_arg = match plant.cast::<PyInvertedPendulum>() {
@@ -818,14 +856,22 @@ pub fn simulate(
     {
         return Err(error);
     }
+    if check_model && matches!(plant_arg, PlantArg::Python(_)) {
+        let trail: Vec<Vec<f64>> = recorder.trail.iter().map(|row| row.to_vec()).collect();
+        py.import("dsmc.modeling")?.call_method1("check_along_run", (plant, trail))?;
+    }
     let finished = result.map_err(|e| simulation_error(e, &law))?;
     let controller = finished.to_object(py, controller)?;
+    let mut saturation = recorder.saturation;
+    let limit = controller.bind(py).getattr("output_limit")?.extract::<Option<f64>>()?;
+    saturation.warn(py, limit, 0.0)?;
     let windows = recorder.windows.map(|w| w.into_dict(py)).transpose()?.map(Bound::unbind);
-    recorder.columns.into_simulation(py, controller, settings.unbind(), windows)
+    recorder.columns.into_simulation(py, controller, settings.unbind(), windows, saturation.share())
 }
 
 /// A `MultiSimulation` as pickled before N-channel runs became Simulations: its x1 and x2, each
-/// (n, N), stacked into x (n, 2, N); no windows.
+/// (n, N), stacked into x (n, 2, N); no windows, no saturated share, and u_applied is u (those
+/// runs had no actuator model).
 pub fn restore_multi_simulation<'py>(
     py: Python<'py>,
     state: &Bound<'py, PyAny>,
@@ -839,6 +885,8 @@ pub fn restore_multi_simulation<'py>(
     state.del_item("x1")?;
     state.del_item("x2")?;
     state.set_item("windows", py.None())?;
+    state.set_item("saturated_share", py.None())?;
+    state.set_item("u_applied", state.as_any().get_item("u")?)?;
     <Simulation as crate::pickle::Pickle>::restore(py, state.as_any())
 }
 
@@ -874,6 +922,8 @@ pub fn settings<'py>(
     d.set_item("controller", repr(controller))?;
     d.set_item("noise", noise.filter(|n| !n.is_none()).map(repr))?;
     d.set_item("estimator", estimator.filter(|e| !e.is_none()).map(repr))?;
+    let actuator = crate::actuator::PyActuator { inner: config.actuator };
+    d.set_item("actuator", (!config.actuator.is_ideal()).then(|| actuator.describe()))?;
     Ok(d)
 }
 
@@ -896,6 +946,7 @@ crate::pickle::pickle_record!(
         t,
         x,
         u,
+        u_applied,
         u_dot,
         u_dot_equivalent,
         u_dot_reaching,
@@ -909,6 +960,7 @@ crate::pickle::pickle_record!(
         chi_hat,
         chi_hat_dot,
         saturated,
+        saturated_share,
         reference,
         terminal,
         controller,

@@ -48,6 +48,8 @@ CONTROLLER_KEYWORDS = (
     "u0",
     "output_limit",
     "min_input_gain",
+    "rate_limit",
+    "discretization",
 )
 
 #: The keywords of an N-channel ``Controller`` besides ``gains`` and ``channels``: every one.

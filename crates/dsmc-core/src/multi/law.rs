@@ -59,6 +59,8 @@ pub(super) fn check_inputs<R: Real, const N: usize>(
 /// channels is [`Error::SingularInputGain`], a pivot ratio below sqrt(eps) is
 /// [`Error::IllConditionedInputGain`]. Cost: N scalar channel evaluations, one N x N LU and three
 /// triangular solves (for the equivalent, reaching and switching parts), O(N^3) flops; no allocation.
+/// `dt`: the sample period of a sampled step, `None` in continuous time; each channel's switching
+/// term is then discretized as its configuration says (see [`crate::law::evaluate`]).
 pub fn evaluate<R: Real, const N: usize>(
     config: &MultiConfig<R, N>,
     l: &[TerminalValues<R>; N],
@@ -66,6 +68,7 @@ pub fn evaluate<R: Real, const N: usize>(
     m: &MultiMeasurement<R, N>,
     reference: &[ReferenceValues<R>; N],
     model: &MultiModel<R, N>,
+    dt: Option<R>,
 ) -> Result<[Output<R>; N], Error> {
     check_inputs(m, reference, model)?;
     let lu = Lu::new(&model.b).ok_or(Error::SingularInputGain)?;
@@ -94,7 +97,7 @@ pub fn evaluate<R: Real, const N: usize>(
             chi_hat: states[i].chi_hat,
         }
     });
-    let terms: [_; N] = core::array::from_fn(|i| channel_terms(&config.channels[i], l[i], &inputs[i]));
+    let terms: [_; N] = core::array::from_fn(|i| channel_terms(&config.channels[i], l[i], &inputs[i], dt));
     let solve = |w: SVector<R, N>| lu.solve(&(-w));
     let equivalent = solve(SVector::from_fn(|i, _| terms[i].equivalent));
     let reaching = solve(SVector::from_fn(|i, _| terms[i].reaching));

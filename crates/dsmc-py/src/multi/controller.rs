@@ -17,7 +17,7 @@ use crate::errors::{
 };
 use crate::gains::PyGains;
 use crate::output::StepOutput;
-use crate::pickle::{ClockState, ConfigState, TerminalState};
+use crate::pickle::{ClockState, ConfigState, SavedConfig, TerminalState};
 
 any_of_n!(
     /// A [`MultiController`] of any supported N.
@@ -198,7 +198,7 @@ impl AnyController {
     }
 
     /// The controller of a [`Saved`] state, checked by the core's `MultiController::from_parts`.
-    pub fn restored((configs, states, fit): Saved) -> PyResult<Self> {
+    pub fn restored((configs, states, fit): Saved<SavedConfig>) -> PyResult<Self> {
         let n = configs.len();
         if states.len() != n || fit.as_ref().is_some_and(|(terminal, _)| terminal.len() != n) {
             return Err(value_error("one configuration, state and terminal function per channel"));
@@ -233,4 +233,5 @@ fn start_from<const N: usize>(c: &mut MultiController<f64, N>, u: &Bound<'_, PyA
 }
 
 /// An N-channel controller as plain data (see [`AnyController::saved`]).
-pub type Saved = (Vec<ConfigState>, Vec<(f64, f64, f64)>, Option<(Vec<TerminalState>, ClockState)>);
+/// (Restored from a [`SavedConfig`] per channel: this version's or 0.1.0's.)
+pub type Saved<C = ConfigState> = (Vec<C>, Vec<(f64, f64, f64)>, Option<(Vec<TerminalState>, ClockState)>);
