@@ -33,7 +33,7 @@ def main() -> None:
     reference = [dsmc.Sine(0.6), dsmc.Sine(0.5, omega=1.5, offset=0.8)]
     # Every pole at -5 rad/s, well inside the 50 Hz sampling; the recommended adaptation.
     gains = dsmc.Gains.design(error_pole=-5.0, sigma_poles=(-5.0, -5.0), reaching_rate=5.0)
-    controller = dsmc.MultiController(gains, channels=2, output_limit=1.0)
+    controller = dsmc.Controller(gains, channels=2, output_limit=1.0)
 
     errors = []
     for k in range(int(round(args.seconds / sim.dt)) + 1):

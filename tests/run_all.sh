@@ -73,5 +73,8 @@ env PATH="$no_cargo_path" MATURIN_NO_INSTALL_RUST=1 sh -c '
 step "API reference: cargo doc (dsmc-core, dsmc-ffi) and pdoc (dsmc), warnings as errors"
 bash docs/build-api.sh .venv/bin/python
 
+step "Python: the type stubs against the installed extension (mypy.stubtest)"
+.venv/bin/python -m mypy.stubtest dsmc._dsmc
+
 step "Python: pytest on the installed wheel"
 DSMC_EXPECT_WHEEL=1 DSMC_REQUIRE_BROWSER=1 .venv/bin/python -m pytest tests/

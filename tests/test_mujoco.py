@@ -189,7 +189,7 @@ def test_partials_of_the_shipped_arm_match_an_independent_difference():
 
 def test_the_controller_steps_on_the_mujoco_model():
     model = dm.Model(dm.arm())
-    controller = dsmc.MultiController(channels=2)
+    controller = dsmc.Controller(channels=2)
     x = states(1, seed=19)[0]
     out = controller.step(0.0, x, [dsmc.Sine(0.5), dsmc.Sine(0.3)], model, 1e-3)
     assert np.all(np.isfinite(out.u)) and out.u.shape == (2,)
@@ -318,7 +318,7 @@ def test_computed_torque_tracks_exactly_where_the_model_is_the_truth():
 
 def test_simulate_leaves_the_controller_passed_in_as_it_was():
     plant, model = dm.Plant(dm.arm()), dm.Model(dm.arm())
-    controller = dsmc.MultiController(channels=2, u0=[20.0, 5.0])
+    controller = dsmc.Controller(channels=2, u0=[20.0, 5.0])
     run = dm.simulate(controller, plant, model, [0.2, 0.5], [0.2, 0.5], horizon=0.1, dt=1e-3)
     assert np.array_equal(controller.u, [20.0, 5.0]) and np.array_equal(run.controller.u, run.u[-1])
     assert run.controller is not controller
@@ -406,11 +406,10 @@ def test_the_gymnasium_example_tracks():
     assert len(errors) == 2 and max(errors) < 2e-3, result.stdout
 
 
-def test_a_model_is_a_plant_simulate_multi_integrates():
+def test_a_model_is_a_plant_simulate_integrates():
     """Model.acceleration is f + B u, so the nominal model is also a plant for dsmc's own RK4
     loop; with model = truth the controller tracks to the integrator's accuracy."""
     model = dm.Model(dm.arm())
     reference = [dsmc.Sine(0.5), dsmc.Sine(0.3, offset=0.4)]
-    sim = dsmc.simulate_multi(dsmc.MultiController(channels=2), model, reference, [[0.0, 0.4], [0.0, 0.0]],
-                              horizon=3.0, dt=1e-3)
+    sim = dsmc.simulate(dsmc.Controller(channels=2), model, reference, [[0.0, 0.4], [0.0, 0.0]], horizon=3.0, dt=1e-3)
     assert np.max(np.abs(sim.e[-1])) < 1e-6

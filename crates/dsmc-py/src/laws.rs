@@ -38,7 +38,7 @@ impl Law {
     /// A copy of the controller `obj` holds, or a DsmcTypeError naming `argument`.
     pub fn of(obj: &Bound<'_, PyAny>, argument: &str) -> PyResult<Self> {
         if let Ok(c) = obj.cast::<PyController>() {
-            return Ok(Self::Paper(c.borrow().inner));
+            return Ok(Self::Paper(*c.borrow().scalar(argument)?));
         }
         if let Ok(c) = obj.cast::<PySmc>() {
             return Ok(Self::Smc(c.borrow().inner));

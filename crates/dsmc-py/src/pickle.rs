@@ -74,8 +74,15 @@ pub(crate) use pickle_by_keywords;
 
 /// [`Pickle`] for a record of results whose fields (every one listed, each a getter of the same
 /// name) are its state: restored field by field, each of its type.
+/// With `checked by check`, the record's method `check(&self, py)` must accept it too.
 macro_rules! pickle_record {
     ($class:ty, [$($field:ident),* $(,)?]) => {
+        $crate::pickle::pickle_record!($class, checked by (|_, _| Ok(())), [$($field),*]);
+    };
+    ($class:ty, checked by $check:ident, [$($field:ident),* $(,)?]) => {
+        $crate::pickle::pickle_record!($class, checked by (|r: &Self, py| r.$check(py)), [$($field),*]);
+    };
+    ($class:ty, checked by ($check:expr), [$($field:ident),* $(,)?]) => {
         impl $crate::pickle::Pickle for $class {
             fn state<'py>(object: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
                 $crate::pickle::attributes(object, &[$(stringify!($field)),*])
@@ -83,6 +90,8 @@ macro_rules! pickle_record {
 
             fn restore<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
                 let record = Self { $($field: state.get_item(stringify!($field))?.extract()?),* };
+                let check: fn(&Self, Python<'py>) -> PyResult<()> = $check;
+                check(&record, py)?;
                 $crate::pickle::object(py, record)
             }
         }
@@ -130,8 +139,26 @@ pub fn config_state(c: &Config<f64>) -> ConfigState {
     )
 }
 
-/// The [`Config`] of a [`ConfigState`], not yet validated (the controllers' `from_parts` do).
-pub fn config_from(state: ConfigState) -> PyResult<Config<f64>> {
+/// A [`ConfigState`] as 0.1.0 pickled it, before the rate limit and the discretization.
+pub type ConfigStateBefore =
+    ([f64; 8], f64, Option<f64>, (Option<f64>, f64, f64, f64, Option<f64>), f64, Option<f64>, f64);
+
+/// A pickled configuration, of this version or of 0.1.0 (no rate limit, explicit switching), so
+/// that a controller pickled by 0.1.0 still loads.
+#[derive(FromPyObject)]
+pub enum SavedConfig {
+    Now(ConfigState),
+    Before(ConfigStateBefore),
+}
+
+/// The [`Config`] of a [`SavedConfig`], not yet validated (the controllers' `from_parts` do).
+pub fn config_from(state: SavedConfig) -> PyResult<Config<f64>> {
+    let state = match state {
+        SavedConfig::Now(state) => state,
+        SavedConfig::Before((gains, t, phi, adaptation, u0, limit, min_b)) => {
+            (gains, t, phi, adaptation, u0, limit, min_b, (None, false))
+        }
+    };
     let (
         [kp, ki, kd, g1, g2, gamma, kappa, eta],
         terminal_time,
@@ -185,57 +212,24 @@ pub fn fit_from((c, clock): (TerminalState, ClockState), terminal_time: f64) -> 
     Ok(Fit { terminal: terminal_from(c, terminal_time)?, clock: clock_from(clock)? })
 }
 
-/// The object of class `T` from `state`, any failure a DsmcError naming the class.
-fn restored<T: Pickle>(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    let object = T::restore(py, state).map_err(|error| {
+/// How a class is rebuilt from its pickled state ([`Pickle::restore`], or a conversion of an
+/// older format).
+pub type Restore = for<'py> fn(Python<'py>, &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>>;
+
+/// The object `restore` rebuilds from `state`, any failure a DsmcError naming the class `name`.
+pub fn restored(
+    py: Python<'_>,
+    name: &str,
+    restore: Restore,
+    state: &Bound<'_, PyAny>,
+) -> PyResult<Py<PyAny>> {
+    let object = restore(py, state).map_err(|error| {
         let why = if error.is_instance_of::<DsmcError>(py) {
             error.value(py).to_string()
         } else {
-            format!("not the state of a {} ({error})", T::NAME)
+            format!("not the state of a {name} ({error})")
         };
-        value_error(format!("cannot unpickle a {}: {why}", T::NAME))
+        value_error(format!("cannot unpickle a {name}: {why}"))
     })?;
     Ok(object.unbind())
-}
-
-/// Rebuilds a pickled dsmc object from its class name and state (what `__reduce__` gives).
-#[pyfunction]
-pub fn _restore(py: Python<'_>, name: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    use crate::baselines::{PyPid, PySmc, PySuperTwisting};
-    use crate::controller::{ControllerState, PyController, StepOutput};
-    use crate::multi::{arm, controller, model, pendulums, simulate};
-    use crate::{estimator, gains, metrics, noise, plant, reference};
-    macro_rules! by_name {
-        ($($class:ty),* $(,)?) => {
-            $(if name == <$class as PyClass>::NAME {
-                return restored::<$class>(py, state);
-            })*
-        };
-    }
-    by_name!(
-        PyController,
-        ControllerState,
-        StepOutput,
-        PySmc,
-        PySuperTwisting,
-        PyPid,
-        estimator::PyEstimator,
-        gains::PyGains,
-        metrics::PyMetrics,
-        noise::PyMeasurementNoise,
-        crate::actuator::PyActuator,
-        plant::PyModel,
-        plant::PyDisturbance,
-        plant::PyInvertedPendulum,
-        reference::PySine,
-        crate::simulate::Simulation,
-        arm::PyArmDisturbance,
-        arm::PyTwoLinkArm,
-        controller::PyMultiController,
-        controller::MultiStepOutput,
-        model::PyMultiModel,
-        pendulums::PyDecoupledPendulums,
-        simulate::MultiSimulation,
-    );
-    Err(value_error(format!("cannot unpickle a {name:?}: not a dsmc class")))
 }
