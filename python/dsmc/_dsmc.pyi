@@ -1,7 +1,7 @@
 """Type stubs of the compiled module dsmc._dsmc (import its names from ``dsmc``)."""
 
 from collections.abc import Callable, Sequence
-from typing import Literal, SupportsFloat, final
+from typing import Generic, Literal, SupportsFloat, TypeVar, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -14,13 +14,20 @@ _Vector = Sequence[SupportsFloat] | npt.NDArray[np.floating]
 _F64 = npt.NDArray[np.float64]
 _ReferenceFunction = Callable[[float], _Vector]
 _Reference = Sine | float | _ReferenceFunction
+_T = TypeVar("_T")
+#: A setting of an N-channel controller: one value for every channel, or one per channel.
+_PerChannel = _T | Sequence[_T | None] | npt.NDArray[np.floating]
+#: A setting as read back: the scalar controller's value, or a list of each channel's.
+_Setting = _T | list[_T]
+#: What a state or output field is: a float (the scalar controller), or an (N,) array.
+_V = TypeVar("_V", float, npt.NDArray[np.float64])
 
 @final
 class Gains:
     """Gains of the surface (eq. 4), the PID manifold (eq. 11) and the reaching law (eq. 13)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         kp: float | None = None,
         ki: float | None = None,
@@ -30,7 +37,7 @@ class Gains:
         gamma: float | None = None,
         kappa: float | None = None,
         eta: float | None = None,
-    ) -> None:
+    ) -> Gains:
         """Each gain defaults (None) to the paper's: kp 4, ki 2, kd 1, g1 5, g2 0.6, gamma 3,
         kappa 15, eta 0.6. Every gain must lie in [1e-9, 1e9] (gamma, kappa from 0)."""
     @staticmethod
@@ -90,8 +97,8 @@ class Gains:
 class Model:
     """The nominal model at one (x, t): f, b and their first partial derivatives (eq. 2)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         f: float,
         b: float,
@@ -101,7 +108,7 @@ class Model:
         db_dx1: float | None = None,
         db_dx2: float | None = None,
         db_dt: float | None = None,
-    ) -> None:
+    ) -> Model:
         """The partials default (None) to 0; every value must be finite."""
     @property
     def f(self) -> float:
@@ -138,15 +145,15 @@ class Model:
 class Disturbance:
     """d = state_amp cos(x1) + time_amp cos(time_freq t) + input_amp sin(input_freq t) u."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         state_amp: float | None = None,
         time_amp: float | None = None,
         time_freq: float | None = None,
         input_amp: float | None = None,
         input_freq: float | None = None,
-    ) -> None:
+    ) -> Disturbance:
         """Each value defaults (None) to the paper's: 0.3, 0.2, pi, 0.1, 1.5."""
     @staticmethod
     def paper() -> Disturbance:
@@ -178,15 +185,15 @@ class Disturbance:
 class InvertedPendulum:
     """The inverted pendulum of eq. (29): angle x1 (rad), rate x2 (rad/s), force u (N)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         cart_mass: float | None = None,
         pole_mass: float | None = None,
         half_length: float | None = None,
         gravity: float | None = None,
         disturbance: Disturbance | None = None,
-    ) -> None:
+    ) -> InvertedPendulum:
         """Each value defaults (None) to the paper's: 1 kg, 0.1 kg, 0.5 m, 9.8 m/s^2, Disturbance.paper()."""
     @staticmethod
     def paper() -> InvertedPendulum:
@@ -219,9 +226,9 @@ class InvertedPendulum:
 class Sine:
     """x1d = offset + amplitude sin(omega t + phase); the paper's is 0.5 sin(t) (eq. 30)."""
 
-    def __init__(
-        self, amplitude: float, omega: float | None = None, phase: float | None = None, offset: float | None = None
-    ) -> None:
+    def __new__(
+        cls, amplitude: float, omega: float | None = None, phase: float | None = None, offset: float | None = None
+    ) -> Sine:
         """omega defaults (None) to 1 rad/s, phase and offset to 0."""
     @staticmethod
     def paper() -> Sine:
@@ -260,80 +267,93 @@ class ControllerState:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
-class StepOutput:
-    """Everything one controller step computed."""
+class StepOutput(Generic[_V]):
+    """Everything one controller step computed: floats, or (N,) arrays for N channels
+    (output[i] is channel i's scalar StepOutput)."""
 
     @property
-    def u(self) -> float:
+    def u(self) -> _V:
         """The control to hold until the next step: u(t + dt), clamped to the output limit."""
     @property
-    def u_dot(self) -> float:
+    def u_dot(self) -> _V:
         """u' as integrated: the law (13), or 0 while the output limit holds u."""
     @property
-    def u_dot_equivalent(self) -> float:
+    def u_dot_equivalent(self) -> _V:
         """Part of u' that cancels the nominal dynamics."""
     @property
-    def u_dot_reaching(self) -> float:
+    def u_dot_reaching(self) -> _V:
         """Part of u' from the reaching law."""
     @property
-    def u_dot_switching(self) -> float:
+    def u_dot_switching(self) -> _V:
         """Part of u' from the switching term."""
     @property
-    def e(self) -> float:
+    def e(self) -> _V:
         """Tracking error e = x1 - x1d."""
     @property
-    def e_dot(self) -> float:
+    def e_dot(self) -> _V:
         """Tracking error rate e' = x2 - x1d'."""
     @property
-    def acceleration(self) -> float:
+    def acceleration(self) -> _V:
         """The acceleration x2' used: measured, or the nominal f + b u."""
     @property
-    def l(self) -> float:  # noqa: E743
+    def l(self) -> _V:  # noqa: E743
         """The terminal function l(t) (eq. 7)."""
     @property
-    def l_dot(self) -> float:
+    def l_dot(self) -> _V:
         """l'(t)."""
     @property
-    def l_ddot(self) -> float:
+    def l_ddot(self) -> _V:
         """l''(t)."""
     @property
-    def l_dddot(self) -> float:
+    def l_dddot(self) -> _V:
         """l'''(t)."""
     @property
-    def s(self) -> float:
+    def s(self) -> _V:
         """Dynamic sliding surface s (eq. 4)."""
     @property
-    def s_dot(self) -> float:
+    def s_dot(self) -> _V:
         """Its derivative s' (eq. 16)."""
     @property
-    def sigma(self) -> float:
+    def sigma(self) -> _V:
         """PID sliding manifold sigma (eq. 11)."""
     @property
-    def chi_hat(self) -> float:
+    def chi_hat(self) -> _V:
         """The switching gain used: chi (fixed) or chi^ (adaptive), before this step's update."""
     @property
-    def chi_hat_dot(self) -> float:
+    def chi_hat_dot(self) -> _V:
         """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
     @property
-    def saturated(self) -> bool:
+    def saturated(self) -> bool | npt.NDArray[np.bool_]:
         """True while the output limit holds u."""
-    def as_dict(self) -> dict[str, float | bool]:
+    @property
+    def channels(self) -> int | None:
+        """The number of channels N, or None for a step of the scalar controller."""
+    def as_dict(self) -> dict[str, object]:
         """The fields as a dict {name: value}."""
+    def __len__(self) -> int:
+        """N (N channels only)."""
+    def __getitem__(self, i: int, /) -> StepOutput[float]:
+        """Channel i's outputs (N channels only)."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
-class Controller:
+@final
+class Controller(Generic[_V]):
     """The adaptive PID dynamic sliding mode controller (Theorem 2; Theorem 1 with a fixed chi).
 
     Controller() is the paper's controller with the recommended bounded adaptation (chi^ <= 2
     Lambda_max, leakage 1 / (5 disturbance_period)); Controller.paper(T) is the paper's law (22)
-    exactly. Every keyword left out (or None) keeps its default.
+    exactly. Every keyword left out (or None) keeps its default. With channels=N (or per-channel
+    settings) it is the N-channel controller: its state and outputs are (N,) arrays, each setting
+    a list of the channels' values; begin, rates and the estimator support one channel only.
     """
 
-    def __init__(
-        self,
+    @overload
+    def __new__(
+        cls,
         gains: Gains | None = None,
         *,
+        channels: None = None,
         terminal_time: float | None = ...,
         adaptation: Literal["recommended", "paper", "fixed"] | None = ...,
         switching: Literal["saturation", "sign"] | None = ...,
@@ -352,28 +372,55 @@ class Controller:
         min_input_gain: float | None = ...,
         rate_limit: float | None = ...,
         discretization: Literal["explicit", "implicit"] | None = ...,
-    ) -> None:
+    ) -> Controller[float]: ...
+    @overload
+    def __new__(
+        cls,
+        gains: _PerChannel[Gains] | None = None,
+        *,
+        channels: int | None = None,
+        terminal_time: _PerChannel[float] | None = ...,
+        adaptation: _PerChannel[Literal["recommended", "paper", "fixed"]] | None = ...,
+        switching: _PerChannel[Literal["saturation", "sign"]] | None = ...,
+        phi: _PerChannel[float] | None = ...,
+        psi: _PerChannel[float] | None = ...,
+        chi_hat0: _PerChannel[float] | None = ...,
+        chi: _PerChannel[float] | None = ...,
+        dead_zone: _PerChannel[float] | None = ...,
+        leakage: _PerChannel[float] | None = ...,
+        chi_hat_max: _PerChannel[float] | None = ...,
+        d_max: _PerChannel[float] | None = ...,
+        d_rate_max: _PerChannel[float] | None = ...,
+        disturbance_period: _PerChannel[float] | None = ...,
+        u0: _PerChannel[float] | None = ...,
+        output_limit: _PerChannel[float] | None = ...,
+        min_input_gain: _PerChannel[float] | None = ...,
+        rate_limit: _PerChannel[float] | None = ...,
+        discretization: _PerChannel[Literal["explicit", "implicit"]] | None = ...,
+    ) -> Controller[npt.NDArray[np.float64]]:
         """Defaults: the paper's gains, T = 1 s, adaptation "recommended" ("fixed" when chi is
         given), saturation with phi 0.05, psi 4.5, chi^(0) 0, d_max 1.2, d_rate_max 1.6,
         disturbance_period 2 pi / 1.5 s, u0 0, no output limit, min_input_gain sqrt(eps). Raises
-        DsmcError for an invalid value, DsmcTypeError for keywords that do not go together."""
+        DsmcError for an invalid value, DsmcTypeError for keywords that do not go together. N
+        channels: channels=N, or gains or any setting as a sequence of N (the others shared)."""
     @staticmethod
-    def paper(terminal_time: float | None = None) -> Controller:
-        """The paper's controller exactly (Section 4, its adaptation (22) unbounded), T = 1 s by default."""
+    def paper(terminal_time: float | None = None, *, channels: int | None = None) -> Controller:
+        """The paper's controller exactly (Section 4, its adaptation (22) unbounded), T = 1 s by
+        default; channels=N: N channels of it."""
     def step(
         self,
         t: float,
-        x: _Vector | float,
-        reference: _Reference | _Vector,
-        plant: Model | InvertedPendulum | Plant,
+        x: _Vector | float | _State,
+        reference: _Reference | _Vector | _References,
+        plant: Model | InvertedPendulum | Plant | MultiModel | TwoLinkArm | DecoupledPendulums | MultiPlant,
         dt: float,
-        acceleration: float | None = None,
+        acceleration: float | _Vector | None = None,
         *,
         estimator: Estimator | None = None,
         check_model: bool = True,
         applied: float | None = None,
         saturated: bool = False,
-    ) -> StepOutput:
+    ) -> StepOutput[_V]:
         """One sample: the law at x (the position x1 alone with an estimator, which this steps
         too), then u, int(s), chi^ integrated over dt. t evaluates the reference and the model;
         the controller counts its own time from dt. A Python plant's partials are checked the
@@ -405,7 +452,7 @@ class Controller:
         acceleration: float | None = None,
         *,
         check_model: bool = True,
-    ) -> tuple[tuple[float, float, float], StepOutput]:
+    ) -> tuple[tuple[float, float, float], StepOutput[float]]:
         """The continuous-time law: ((u', s, chi^'), outputs) at states (u, int(s), chi^),
         elapsed seconds after the controller's present state; states projected first, all rates
         0 while u pushes past the output limit. Changes nothing; needs a fitted controller."""
@@ -413,110 +460,117 @@ class Controller:
         """Back to the initial state (u = u0, chi^ = chi^(0)); the next step fits a new terminal function."""
     def retarget(self) -> None:
         """A bumpless change of reference: the next step fits a new terminal function, u goes on."""
-    def start_from(self, u: float) -> None:
+    def start_from(self, u: float | _Vector) -> None:
         """A bumpless start from the actuator's present u: the initial state with u in place of u0."""
     def reconfigure(
         self,
-        gains: Gains | None = None,
+        gains: _PerChannel[Gains] | None = None,
         *,
-        terminal_time: float | None = ...,
-        adaptation: Literal["recommended", "paper", "fixed"] | None = ...,
-        switching: Literal["saturation", "sign"] | None = ...,
-        phi: float | None = ...,
-        psi: float | None = ...,
-        chi_hat0: float | None = ...,
-        chi: float | None = ...,
-        dead_zone: float | None = ...,
-        leakage: float | None = ...,
-        chi_hat_max: float | None = ...,
-        d_max: float | None = ...,
-        d_rate_max: float | None = ...,
-        disturbance_period: float | None = ...,
-        u0: float | None = ...,
-        output_limit: float | None = ...,
-        min_input_gain: float | None = ...,
-        rate_limit: float | None = ...,
-        discretization: Literal["explicit", "implicit"] | None = ...,
+        terminal_time: _PerChannel[float] | None = ...,
+        adaptation: _PerChannel[Literal["recommended", "paper", "fixed"]] | None = ...,
+        switching: _PerChannel[Literal["saturation", "sign"]] | None = ...,
+        phi: _PerChannel[float] | None = ...,
+        psi: _PerChannel[float] | None = ...,
+        chi_hat0: _PerChannel[float] | None = ...,
+        chi: _PerChannel[float] | None = ...,
+        dead_zone: _PerChannel[float] | None = ...,
+        leakage: _PerChannel[float] | None = ...,
+        chi_hat_max: _PerChannel[float] | None = ...,
+        d_max: _PerChannel[float] | None = ...,
+        d_rate_max: _PerChannel[float] | None = ...,
+        disturbance_period: _PerChannel[float] | None = ...,
+        u0: _PerChannel[float] | None = ...,
+        output_limit: _PerChannel[float] | None = ...,
+        min_input_gain: _PerChannel[float] | None = ...,
+        rate_limit: _PerChannel[float] | None = ...,
+        discretization: _PerChannel[Literal["explicit", "implicit"]] | None = ...,
     ) -> None:
         """A bumpless change of settings: the constructor's keywords, each replacing the present
         value; u and chi^ go on and the next step fits a new terminal function."""
     def set_gains(self, gains: Gains) -> None:
         """A continuous change of gains (a schedule's, every sample): u, int(s), chi^ and the
-        terminal function go on."""
-    def copy(self) -> Controller:
+        terminal function go on. One channel only."""
+    def copy(self) -> Controller[_V]:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def channel(self, i: int) -> Controller[float]:
+        """A scalar Controller with channel i's settings, in its initial state."""
     @property
-    def state(self) -> ControllerState:
+    def channels(self) -> int | None:
+        """The number of channels N, or None for the scalar controller."""
+    def __eq__(self, other: object, /) -> bool: ...
+    @property
+    def state(self) -> ControllerState | list[ControllerState]:
         """The integrated states (u, int(s), chi^)."""
     @property
-    def u(self) -> float:
+    def u(self) -> _V:
         """The control u held now."""
     @property
-    def integral_s(self) -> float:
+    def integral_s(self) -> _V:
         """The integral of s in sigma (eq. 11), since the last fit."""
     @property
-    def chi_hat(self) -> float:
+    def chi_hat(self) -> _V:
         """The switching gain now."""
     @property
     def elapsed(self) -> float | None:
         """The time since the terminal function was fitted, from the steps' dt (held at T once it
         has ended); None until the next step fits it."""
     @property
-    def gains(self) -> Gains:
+    def gains(self) -> _Setting[Gains]:
         """The gains."""
     @property
-    def terminal_time(self) -> float:
+    def terminal_time(self) -> _Setting[float]:
         """The terminal time T, s (eq. 7)."""
     @property
-    def switching(self) -> Literal["saturation", "sign"]:
+    def switching(self) -> _Setting[Literal["saturation", "sign"]]:
         """"saturation" (eq. 28) or "sign" (eq. 13)."""
     @property
-    def phi(self) -> float | None:
+    def phi(self) -> _Setting[float | None]:
         """The boundary-layer thickness Phi, or None for sign switching."""
     @property
-    def adaptive(self) -> bool:
+    def adaptive(self) -> _Setting[bool]:
         """True for the adaptive chi^ (eq. 22), False for a fixed chi."""
     @property
-    def psi(self) -> float | None:
+    def psi(self) -> _Setting[float | None]:
         """The adaptation rate psi, or None for a fixed chi."""
     @property
-    def chi_hat0(self) -> float | None:
+    def chi_hat0(self) -> _Setting[float | None]:
         """The initial estimate chi^(0), or None for a fixed chi."""
     @property
-    def chi(self) -> float | None:
+    def chi(self) -> _Setting[float | None]:
         """The fixed switching gain chi, or None when adaptive."""
     @property
-    def dead_zone(self) -> float | None:
+    def dead_zone(self) -> _Setting[float | None]:
         """The dead zone of the adaptation (0: none), or None for a fixed chi."""
     @property
-    def leakage(self) -> float | None:
+    def leakage(self) -> _Setting[float | None]:
         """The leakage rho of the adaptation, 1/s (0: none), or None for a fixed chi."""
     @property
-    def chi_hat_max(self) -> float | None:
+    def chi_hat_max(self) -> _Setting[float | None]:
         """The upper bound on chi^, or None (no bound, or a fixed chi)."""
     @property
-    def u0(self) -> float:
+    def u0(self) -> _Setting[float]:
         """u(0), the control before the first step."""
     @property
-    def output_limit(self) -> float | None:
+    def output_limit(self) -> _Setting[float | None]:
         """The bound u_max on |u|, or None."""
     @property
-    def min_input_gain(self) -> float:
+    def min_input_gain(self) -> _Setting[float]:
         """A step fails where |b(x, t)| < min_input_gain."""
     @property
-    def rate_limit(self) -> float | None:
+    def rate_limit(self) -> _Setting[float | None]:
         """The bound r on |u'|, or None."""
     @property
-    def discretization(self) -> Literal["explicit", "implicit"]:
-        """How a step evaluates the switching term."""
+    def discretization(self) -> _Setting[Literal["explicit", "implicit"]]:
+        """"explicit" (the paper's) or "implicit": how a step evaluates the switching term."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
 class Simulation:
     """The recorded signals of a simulation, one entry per sample, as NumPy arrays (a signal left
-    out of simulate's `record` is None), the controller as the run left it, and the settings."""
+    out of simulate's `record` is None), the controller as the run left it, and the settings.
+    The shapes are the scalar controller's; an N-channel run adds a channel axis: x (n, 2, N),
+    u and the other signals (n, N), reference and terminal (n, N, 4)."""
 
     @property
     def t(self) -> _F64:
@@ -524,6 +578,15 @@ class Simulation:
     @property
     def x(self) -> _F64 | None:
         """The true plant state (x1, x2), shape (n, 2)."""
+    @property
+    def x1(self) -> _F64 | None:
+        """The positions x[:, 0]."""
+    @property
+    def x2(self) -> _F64 | None:
+        """The velocities x[:, 1]."""
+    @property
+    def channels(self) -> int | None:
+        """The number of channels N, or None for the scalar controller's run."""
     @property
     def u(self) -> _F64 | None:
         """The control (continuous: u(t); sampled: the value held over [t, t + dt])."""
@@ -572,7 +635,8 @@ class Simulation:
     @property
     def saturated_share(self) -> float | None:
         """The share of the samples after the first second at which the output limit held u (every
-        sample, whatever record_every); None for a run of a second or less. Over 5 %, simulate warns."""
+        sample, whatever record_every); None for a run of a second or less or of N channels. Over
+        5 %, simulate warns."""
     @property
     def reference(self) -> _F64 | None:
         """The reference (x1d, x1d', x1d'', x1d'''), shape (n, 4)."""
@@ -580,7 +644,7 @@ class Simulation:
     def terminal(self) -> _F64 | None:
         """The terminal function (l, l', l'', l'''), shape (n, 4)."""
     @property
-    def controller(self) -> Controller | Smc | SuperTwisting | Pid:
+    def controller(self) -> Controller[float] | Controller[npt.NDArray[np.float64]] | Smc | SuperTwisting | Pid:
         """The controller as the run left it: a new object of the class passed in."""
     @property
     def settings(self) -> dict[str, object]:
@@ -599,10 +663,10 @@ _Signal = Literal[
 ]
 
 def simulate(
-    controller: Controller | Smc | SuperTwisting | Pid,
-    plant: InvertedPendulum | Plant,
-    reference: _Reference,
-    x0: _Vector,
+    controller: Controller[float] | Controller[npt.NDArray[np.float64]] | Smc | SuperTwisting | Pid,
+    plant: InvertedPendulum | Plant | TwoLinkArm | DecoupledPendulums | MultiPlant,
+    reference: _Reference | _References,
+    x0: _Vector | _State,
     *,
     horizon: float,
     dt: float,
@@ -627,7 +691,9 @@ def simulate(
     never changed: the run's end is sim.controller. `record_every=k` keeps every k-th sample;
     `windows=L` puts the metrics of each window (t0 + k L, t0 + (k + 1) L] in sim.windows (options
     after, band, cutoff_hz as in metrics). A Python plant is checked once by
-    dsmc.modeling.check_model unless check_model=False."""
+    dsmc.modeling.check_model unless check_model=False. An N-channel controller runs on a
+    TwoLinkArm, DecoupledPendulums or MultiPlant from x0 of shape (2, N), references one per
+    channel or shared; noise, estimator, warmup, windows and actuator support one channel only."""
 
 @final
 class Actuator:
@@ -635,8 +701,8 @@ class Actuator:
     delay (samples, at most 16), quantization, slew limit, first-order lag, limit, in that order;
     with report_applied the controller is told what was applied."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         rate_limit: float | None = None,
         lag: float | None = None,
@@ -644,7 +710,7 @@ class Actuator:
         quantization: float | None = None,
         limit: float | None = None,
         report_applied: bool = False,
-    ) -> None: ...
+    ) -> Actuator: ...
     @property
     def rate_limit(self) -> float | None:
         """The slew limit r (|du| <= r dt per sample), or None."""
@@ -663,7 +729,7 @@ class Actuator:
     @property
     def report_applied(self) -> bool:
         """Whether the controller is told the applied u."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the constructor's keywords."""
 
@@ -671,7 +737,7 @@ class Actuator:
 class Schedule:
     """Gains at breakpoints of a scheduling variable, interpolated linearly (held outside them)."""
 
-    def __init__(self, breakpoints: Sequence[float], gains: Sequence[Gains]) -> None: ...
+    def __new__(cls, breakpoints: Sequence[float], gains: Sequence[Gains]) -> Schedule: ...
     def gains_at(self, p: float) -> Gains:
         """The gains at the scheduling variable's value p."""
     @property
@@ -685,22 +751,18 @@ class Schedule:
 
 # N coupled channels (issue 6) ------------------------------------------------------------------
 
-from typing import TypeVar  # noqa: E402
-
-_T = TypeVar("_T")
 _F64_2 = npt.NDArray[np.float64]
 _Matrix = Sequence[_Vector] | npt.NDArray[np.floating]
 _State = Sequence[_Vector] | npt.NDArray[np.floating]
 _ChannelReference = Sine | float | _ReferenceFunction
 _References = _ChannelReference | Sequence[_ChannelReference | _Vector] | npt.NDArray[np.floating]
-_PerChannel = _T | Sequence[_T | None] | npt.NDArray[np.floating]
 
 @final
 class MultiModel:
     """The nominal N-channel model at one (x, t): f, B and their first partial derivatives."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         f: _Vector,
         b: _Matrix,
@@ -710,7 +772,7 @@ class MultiModel:
         db_dx1: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
         db_dx2: Sequence[_Matrix] | npt.NDArray[np.floating] | None = None,
         db_dt: _Matrix | None = None,
-    ) -> None: ...
+    ) -> MultiModel: ...
     @property
     def channels(self) -> int:
         """The number of channels N."""
@@ -747,8 +809,8 @@ class MultiModel:
 class ArmDisturbance:
     """The disturbance torque at the arm's joints: a sine per joint, viscous and Coulomb friction."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         amplitude1: float = 1.0,
         amplitude2: float = 0.5,
@@ -759,7 +821,7 @@ class ArmDisturbance:
         coulomb1: float = 0.0,
         coulomb2: float = 0.0,
         coulomb_width: float = 0.01,
-    ) -> None: ...
+    ) -> ArmDisturbance: ...
     @staticmethod
     def standard() -> ArmDisturbance:
         """tau_d = (sin(pi t), 0.5 sin(1.5 t)) N m, friction off."""
@@ -802,8 +864,8 @@ class ArmDisturbance:
 class TwoLinkArm:
     """The planar two-link arm M(q) q'' + C(q, q') q' + g(q) = tau + tau_d: x1 = q, x2 = q', u = tau."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         mass1: float = 1.0,
         length1: float = 1.0,
@@ -815,7 +877,7 @@ class TwoLinkArm:
         inertia2: float | None = None,
         gravity: float = 9.81,
         disturbance: ArmDisturbance | None = None,
-    ) -> None: ...
+    ) -> TwoLinkArm: ...
     @staticmethod
     def standard() -> TwoLinkArm:
         """Two uniform 1 kg, 1 m rods, g = 9.81 m/s^2 and ArmDisturbance.standard()."""
@@ -876,7 +938,7 @@ class TwoLinkArm:
 class DecoupledPendulums:
     """N inverted pendulums side by side as one N-channel plant (B diagonal, no coupling)."""
 
-    def __init__(self, pendulums: Sequence[InvertedPendulum]) -> None: ...
+    def __new__(cls, pendulums: Sequence[InvertedPendulum]) -> DecoupledPendulums: ...
     @property
     def channels(self) -> int:
         """The number of channels N."""
@@ -894,245 +956,11 @@ class DecoupledPendulums:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
 @final
-class MultiStepOutput:
-    """Everything one N-channel step computed: each field an (N,) array; [i] is channel i's StepOutput."""
-
-    @property
-    def u(self) -> _F64:
-        """The controls to hold until the next step: u(t + dt)."""
-    @property
-    def u_dot(self) -> _F64:
-        """u' as integrated."""
-    @property
-    def u_dot_equivalent(self) -> _F64:
-        """Part of u' that cancels the nominal dynamics."""
-    @property
-    def u_dot_reaching(self) -> _F64:
-        """Part of u' from the reaching laws."""
-    @property
-    def u_dot_switching(self) -> _F64:
-        """Part of u' from the switching terms."""
-    @property
-    def e(self) -> _F64:
-        """Tracking errors e = x1 - x1d."""
-    @property
-    def e_dot(self) -> _F64:
-        """Tracking error rates e' = x2 - x1d'."""
-    @property
-    def acceleration(self) -> _F64:
-        """The accelerations x2' used."""
-    @property
-    def l(self) -> _F64:  # noqa: E743
-        """The terminal functions l_i(t) (eq. 7)."""
-    @property
-    def l_dot(self) -> _F64:
-        """l_i'(t)."""
-    @property
-    def l_ddot(self) -> _F64:
-        """l_i''(t)."""
-    @property
-    def l_dddot(self) -> _F64:
-        """l_i'''(t)."""
-    @property
-    def s(self) -> _F64:
-        """Dynamic sliding surfaces s_i (eq. 4)."""
-    @property
-    def s_dot(self) -> _F64:
-        """Their derivatives s_i' (eq. 16)."""
-    @property
-    def sigma(self) -> _F64:
-        """PID sliding manifolds sigma_i (eq. 11)."""
-    @property
-    def chi_hat(self) -> _F64:
-        """The switching gains used, before this step's update."""
-    @property
-    def chi_hat_dot(self) -> _F64:
-        """chi^_i' = psi_i |sigma_i| (eq. 22, less any dead zone, leakage or bound)."""
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]:
-        """True where the output limit holds u."""
-    def as_dict(self) -> dict[str, npt.NDArray[np.generic]]:
-        """The fields as a dict {name: (N,) array}."""
-    def __len__(self) -> int: ...
-    def __getitem__(self, i: int) -> StepOutput: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-class MultiController:
-    """The adaptive PID dynamic sliding mode controller for N coupled channels (N = 1, 2 or 3).
-
-    Each channel is Controller(gains_i, **settings_i): every keyword given once for all channels
-    or per channel; a None entry is Controller's default (the recommended adaptation).
-    """
-
-    def __init__(
-        self,
-        gains: _PerChannel[Gains] | None = None,
-        *,
-        channels: int | None = None,
-        terminal_time: _PerChannel[float] | None = None,
-        switching: _PerChannel[Literal["saturation", "sign"]] | None = None,
-        phi: _PerChannel[float] | None = None,
-        psi: _PerChannel[float] | None = None,
-        chi_hat0: _PerChannel[float] | None = None,
-        chi: _PerChannel[float] | None = None,
-        dead_zone: _PerChannel[float] | None = None,
-        leakage: _PerChannel[float] | None = None,
-        chi_hat_max: _PerChannel[float] | None = None,
-        u0: _PerChannel[float] | None = None,
-        output_limit: _PerChannel[float] | None = None,
-        min_input_gain: _PerChannel[float] | None = None,
-    ) -> None: ...
-    def step(
-        self,
-        t: float,
-        x: _State,
-        reference: _References,
-        plant: MultiModel | TwoLinkArm | DecoupledPendulums | MultiPlant,
-        dt: float,
-        acceleration: _Vector | None = None,
-    ) -> MultiStepOutput:
-        """One sample: the law at (t, x) with one LU solve with B, then u, int(s), chi^ over dt."""
-    def reset(self) -> None:
-        """Back to the initial state; the next step fits new terminal functions."""
-    def retarget(self) -> None:
-        """A bumpless change of references: the next step fits new terminal functions to every channel."""
-    def start_from(self, u: _Vector) -> None:
-        """A bumpless start from the actuators' present outputs u (N numbers)."""
-    def copy(self) -> MultiController:
-        """An independent copy, state included."""
-    def channel(self, i: int) -> Controller:
-        """A scalar Controller with channel i's settings, in its initial state."""
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-    @property
-    def state(self) -> list[ControllerState]:
-        """Each channel's integrated states (u, int(s), chi^)."""
-    @property
-    def u(self) -> _F64:
-        """The controls u held now, shape (N,)."""
-    @property
-    def integral_s(self) -> _F64:
-        """The integrals of s in each sigma (eq. 11), shape (N,)."""
-    @property
-    def chi_hat(self) -> _F64:
-        """The switching gains now, shape (N,)."""
-    @property
-    def elapsed(self) -> float | None:
-        """The time since the terminal functions were fitted, from the steps' dt (held at the
-        largest T once they have ended); None until the next step fits them."""
-    @property
-    def gains(self) -> list[Gains]:
-        """Each channel's gains."""
-    @property
-    def terminal_time(self) -> list[float]:
-        """Each channel's terminal time T, s (eq. 7)."""
-    @property
-    def min_input_gain(self) -> float:
-        """The threshold on B's LU pivots: the largest of the channels' min_input_gain."""
-    def __eq__(self, other: object) -> bool: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-@final
-class MultiSimulation:
-    """The recorded signals of an N-channel simulation: (n, N) NumPy arrays, one column per channel."""
-
-    @property
-    def channels(self) -> int:
-        """The number of channels N."""
-    @property
-    def t(self) -> _F64:
-        """Time, s, shape (n,)."""
-    @property
-    def x1(self) -> _F64_2:
-        """Positions x1, shape (n, N)."""
-    @property
-    def x2(self) -> _F64_2:
-        """Velocities x2, shape (n, N)."""
-    @property
-    def u(self) -> _F64_2:
-        """The controls (continuous: u(t); sampled: the values held over [t, t + dt])."""
-    @property
-    def u_dot(self) -> _F64_2:
-        """u'."""
-    @property
-    def u_dot_equivalent(self) -> _F64_2:
-        """Part of u' that cancels the nominal dynamics."""
-    @property
-    def u_dot_reaching(self) -> _F64_2:
-        """Part of u' from the reaching laws."""
-    @property
-    def u_dot_switching(self) -> _F64_2:
-        """Part of u' from the switching terms."""
-    @property
-    def e(self) -> _F64_2:
-        """Tracking errors e = x1 - x1d."""
-    @property
-    def e_dot(self) -> _F64_2:
-        """Tracking error rates e' = x2 - x1d'."""
-    @property
-    def acceleration(self) -> _F64_2:
-        """The accelerations x2' the controller used."""
-    @property
-    def s(self) -> _F64_2:
-        """Dynamic sliding surfaces s (eq. 4)."""
-    @property
-    def s_dot(self) -> _F64_2:
-        """s' (eq. 16)."""
-    @property
-    def sigma(self) -> _F64_2:
-        """PID sliding manifolds sigma (eq. 11)."""
-    @property
-    def chi_hat(self) -> _F64_2:
-        """The switching gains chi^."""
-    @property
-    def chi_hat_dot(self) -> _F64_2:
-        """chi^' = psi |sigma| (eq. 22, less any dead zone, leakage or bound)."""
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]:
-        """True where the output limit held u, shape (n, N)."""
-    @property
-    def reference(self) -> _F64:
-        """The references (x1d, x1d', x1d'', x1d'''), shape (n, N, 4)."""
-    @property
-    def terminal(self) -> _F64:
-        """The terminal functions (l, l', l'', l'''), shape (n, N, 4)."""
-    @property
-    def controller(self) -> MultiController:
-        """The controller as the run left it (a new MultiController; the one passed in is unchanged)."""
-    @property
-    def settings(self) -> dict[str, object]:
-        """mode, dt, horizon, t0, acceleration, plant_substeps, and the repr of the plant, the
-        reference and the controller."""
-    def __len__(self) -> int: ...
-    def __reduce__(self) -> tuple[object, tuple[str, object]]:
-        """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
-
-def simulate_multi(
-    controller: MultiController,
-    plant: TwoLinkArm | DecoupledPendulums | MultiPlant,
-    reference: _References,
-    x0: _State,
-    *,
-    horizon: float,
-    dt: float,
-    mode: Literal["continuous", "sampled"] | None = None,
-    acceleration: Literal["measured", "nominal"] | None = None,
-    plant_substeps: int | None = None,
-    t0: float | None = None,
-) -> MultiSimulation:
-    """The N-channel closed loop in Rust from x0 = (x1, x2); the controller passed in is never
-    changed, the run's end is sim.controller."""
-
-# Baselines, measurement noise, metrics and parallel sweeps (issue 5) --------------------------
-
 class Smc:
     """Conventional sliding mode control on s = c e + e', with sgn or a boundary layer."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         c: float | None = None,
         k: float | None = None,
@@ -1140,7 +968,7 @@ class Smc:
         phi: float | None = None,
         output_limit: float | None = None,
         discretization: Literal["explicit", "implicit"] | None = None,
-    ) -> None: ...
+    ) -> Smc: ...
     def step(
         self,
         t: float,
@@ -1155,7 +983,7 @@ class Smc:
         """Back to the initial state (u held = 0)."""
     def copy(self) -> Smc:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def c(self) -> float:
         """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
@@ -1180,18 +1008,19 @@ class Smc:
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class SuperTwisting:
     """The super-twisting algorithm on s = c e + e'; v' = -alpha sgn(s)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         c: float | None = None,
         lambda_: float | None = None,
         alpha: float | None = None,
         output_limit: float | None = None,
         discretization: Literal["explicit", "implicit"] | None = None,
-    ) -> None: ...
+    ) -> SuperTwisting: ...
     def step(
         self,
         t: float,
@@ -1206,7 +1035,7 @@ class SuperTwisting:
         """Back to the initial state (v = 0)."""
     def copy(self) -> SuperTwisting:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def c(self) -> float:
         """Slope c > 0 of s = c e + e' (default 5 / 0.6)."""
@@ -1231,17 +1060,18 @@ class SuperTwisting:
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
 
+@final
 class Pid:
     """PID on the tracking error with output limit and conditional-integration anti-windup."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         kp: float | None = None,
         ki: float | None = None,
         kd: float | None = None,
         output_limit: float | None = None,
-    ) -> None: ...
+    ) -> Pid: ...
     def step(
         self,
         t: float,
@@ -1256,7 +1086,7 @@ class Pid:
         """Back to the initial state (integral 0, u held = 0)."""
     def copy(self) -> Pid:
         """An independent copy, state included."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     @property
     def kp(self) -> float:
         """Proportional gain kp > 0 (default 62)."""
@@ -1282,8 +1112,8 @@ class Pid:
 class MeasurementNoise:
     """Seeded Gaussian white noise on what the controller measures (sampled mode only)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         x1: float | None = None,
         x2: float | None = None,
@@ -1291,7 +1121,7 @@ class MeasurementNoise:
         quantization: float | None = None,
         counts: int | None = None,
         seed: int | None = None,
-    ) -> None:
+    ) -> MeasurementNoise:
         """Standard deviations on x1, x2 and the measured acceleration (default 0), x1's
         resolution after its noise: quantization (the step q) or counts per turn (q = 2 pi /
         counts), not both; seed (default 0) of the core's SplitMix64 generator."""
@@ -1399,6 +1229,7 @@ def sweep_local(
 
 # Position-only control (issue 10) ---------------------------------------------------------------
 
+@final
 class Estimator:
     """An estimator of x2 (and x2') from the sampled position x1, and its state: made by
     dsmc.Differentiator, dsmc.Observer or dsmc.FilteredDifference."""
@@ -1426,3 +1257,60 @@ class Estimator:
         """The estimate of x2 now (0 before the first sample)."""
     def __reduce__(self) -> tuple[object, tuple[str, object]]:
         """Pickling, copy.copy and copy.deepcopy: the state as plain data, checked on restore."""
+
+# The module's own machinery ---------------------------------------------------------------------
+
+__all__ = [
+    "Actuator",
+    "ArmDisturbance",
+    "Controller",
+    "ControllerState",
+    "DecoupledPendulums",
+    "Disturbance",
+    "Estimator",
+    "Gains",
+    "InvertedPendulum",
+    "MeasurementNoise",
+    "Metrics",
+    "Model",
+    "MultiModel",
+    "Pid",
+    "Schedule",
+    "Simulation",
+    "Sine",
+    "Smc",
+    "StepOutput",
+    "SuperTwisting",
+    "TwoLinkArm",
+    "__version__",
+    "_core_study_seconds",
+    "_design",
+    "_restore",
+    "metrics",
+    "simulate",
+    "sweep_local",
+]
+
+def _restore(name: str, state: object) -> object:
+    """Rebuilds a pickled dsmc object from its class name and state (what __reduce__ gives); the
+    N-channel names of before (MultiController, MultiStepOutput, MultiSimulation) still load."""
+
+def _core_study_seconds(mode: Literal["sampled", "continuous"], dt: float, repeats: int) -> list[float]:
+    """Seconds of each of `repeats` runs of the paper's 10 s study in dsmc-core alone (the bench's loop)."""
+
+def _design(
+    points: Sequence[float] | npt.NDArray[np.floating],
+    times: Sequence[float] | npt.NDArray[np.floating],
+    x0: _Vector,
+    start_model: Sequence[float] | npt.NDArray[np.floating],
+    *,
+    dt: float,
+    output_limit: float,
+    d_max: float,
+    d_rate_max: float,
+    period: float,
+    noise: float | None = None,
+) -> tuple[Controller[float], dict[str, object]]:
+    """Config::design for the flat points (12 values each: the reference's four, then the model's
+    eight) at `times`, from x0 with start_model's 8 values there; noise None: state sensors, a
+    number: x1 alone with that standard deviation. The controller and a dict of the choices."""

@@ -43,7 +43,7 @@ class Model(JointChannels):
     two-link arm at 40 random states with rates up to 3 rad/s: worst 1.6e-9, 8.5e-9 absolute on
     df/dq; tests/test_mujoco.py checks them against the closed form within that error bound
     and against a five-point difference). ``acceleration(t, x, u)`` is the nominal f + B u, so a
-    ``Model`` is also a plant ``simulate_multi`` can integrate.
+    ``Model`` is also a plant ``dsmc.simulate`` can integrate with an N-channel ``Controller``.
 
     Cost per ``model`` call: 4 N + 1 evaluations of MuJoCo's position and velocity stages (f and
     B share each point; the t-differences reuse the centre) and as many solves with M.

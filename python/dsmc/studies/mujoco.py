@@ -29,7 +29,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from dsmc._dsmc import Gains, MultiController, Sine
+from dsmc._dsmc import Controller, Gains, Sine
 from dsmc.studies.common import write_json
 
 __all__ = ["DESCRIPTION", "HELP", "NAME", "MujocoSettings", "add_arguments", "controllers", "figure", "main", "run", "summarize"]
@@ -90,8 +90,7 @@ def controllers(settings: MujocoSettings, model: Any, limits: np.ndarray) -> dic
     f, b = model.f_and_b(MUJOCO_Q0, (0.0, 0.0))
     hold = np.linalg.solve(b, -f)  # the nominal gravity torque at q(0)
     bound = np.min(np.abs(limits), axis=1)
-    # The one use of the N-channel controller's class name in dsmc.mujoco's code.
-    dsmc_controller = MultiController(gains, channels=len(bound), u0=hold.tolist(), output_limit=bound.tolist())
+    dsmc_controller = Controller(gains, channels=len(bound), u0=hold.tolist(), output_limit=bound.tolist())
     return {"dsmc": dsmc_controller, "computed_torque": ComputedTorque((pole, pole), output_limit=bound)}
 
 
