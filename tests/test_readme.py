@@ -38,14 +38,24 @@ def test_readme_is_a_newcomers_page():
 
 
 def test_readme_own_plant_example_tracks_through_its_load_step():
+    """The designed motor tracks through its load step (9.2e-4 rad when written), and the report
+    comes first; the N-channel example beside it tracks on both channels."""
     readme = (REPO / "README.md").read_text()
     section = readme.split("## Your own plant\n", 1)[1].split("\n## ", 1)[0]
     blocks = re.findall(r"```python\n(.*?)```", section, flags=re.S)
-    assert len(blocks) == 1
+    assert len(blocks) == 2
     result = subprocess.run([sys.executable, "-c", blocks[0]], capture_output=True, text=True, check=True, timeout=120)
-    match = re.fullmatch(r"max \|e\| through the load step: ([-+0-9.e]+) rad\n", result.stdout)
+    report, last = result.stdout.rstrip("\n").rsplit("\n", 1)
+    assert "output_limit" in report or "output limit" in report, report
+    match = re.fullmatch(r"max \|e\| through the load step: ([-+0-9.e]+) rad", last)
     assert match, result.stdout
-    assert 0.0 < float(match.group(1)) <= 1e-2
+    assert 0.0 < float(match.group(1)) <= 2e-3
+    channels = subprocess.run([sys.executable, "-c", "import numpy as np\nimport dsmc\n" + blocks[1]],
+                              capture_output=True, text=True, check=True, timeout=120)
+    errors = re.fullmatch(r"max \|e\| for t >= 2 s: \[(.*)\]\n", channels.stdout)
+    assert errors, channels.stdout
+    values = [float(v) for v in errors.group(1).split()]
+    assert len(values) == 2 and all(0.0 < v < 2e-2 for v in values)
 
 
 def test_readme_links_resolve():
