@@ -96,6 +96,21 @@ def test_damping_enters_f_as_minus_m_inverse_d_qdot():
         assert np.max(np.abs(b - expected.b)) <= b_tol
 
 
+def test_f_and_b_are_the_callers_to_change():
+    """f_and_b caches its last points: an answer changed in place must not change the next one."""
+    model = dm.Model(dm.arm())
+    q, qd = [0.3, -0.4], [0.5, 0.1]
+    f, b = model.f_and_b(q, qd)
+    expected = f.copy(), b.copy()
+    f += 1.0
+    b[:] = 0.0
+    for _ in range(2):  # the point cached, asked again
+        again = model.f_and_b(q, qd)
+        assert np.array_equal(again[0], expected[0]) and np.array_equal(again[1], expected[1])
+        again[0][:] = np.nan
+    assert np.array_equal(model.model(0.0, [q, qd]).f, expected[0])
+
+
 def test_nominal_model_scales_with_mass():
     """Every mass and inertia times 1.25: M times 1.25, gravity and Coriolis torques too, so f is
     unchanged and B = M^-1 is divided by 1.25."""
@@ -269,6 +284,8 @@ def test_bad_selections_are_refused():
     )
     with pytest.raises(dsmc.DsmcError, match="bias force"):
         dm.Model(servo)
+    with pytest.raises(dsmc.DsmcTypeError, match=r"not the string 'elbow': \['elbow'\]"):
+        dm.Model(arm, joints="elbow", actuators=["elbow"])  # not the joints 'e', 'l', 'b', ...
 
 
 def test_a_subset_of_joints():
@@ -335,6 +352,19 @@ def test_simulate_refuses_bad_settings():
         dm.simulate(ct, plant, model, [0.0], [0.0, 0.0], horizon=1.0, dt=1e-3)
     with pytest.raises(dsmc.DsmcError, match="poles"):
         dm.ComputedTorque((-1.0, 2.0))
+    for poles in ("ab", None, (-1.0 + 1j, -1.0 - 1j), (-1.0, "x")):  # each a DsmcError, not float()'s
+        with pytest.raises(dsmc.DsmcError, match="poles must be two finite numbers"):
+            dm.ComputedTorque(poles)
+    with pytest.raises(dsmc.DsmcError, match="output_limit"):
+        dm.ComputedTorque((-1.0, -2.0), output_limit="x")
+    for period in (math.nan, math.inf, -math.inf):
+        with pytest.raises(dsmc.DsmcError, match="whole number of MuJoCo's timestep"):
+            plant.substeps(period)
+    plant.reset([0.3, 0.4])
+    before = plant.state
+    with pytest.raises(dsmc.DsmcError, match="more than this machine can record"):
+        dm.simulate(ct, plant, model, [0.0, 0.0], [0.0, 0.0], horizon=1e15, dt=1e-3)
+    assert np.array_equal(plant.state, before)  # refused before the plant was reset
     with pytest.raises(dsmc.DsmcTypeError, match="control period"):
         plant.substeps(None)
     with pytest.raises(dsmc.DsmcError, match="mass must be"):

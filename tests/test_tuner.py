@@ -43,8 +43,8 @@ def paper_study_sim() -> dsmc.Simulation:
 class Tuner:
     """A tuner server in a thread of this process, and requests to it."""
 
-    def __init__(self, study: plants.Study) -> None:
-        self.server = TunerServer(study, "127.0.0.1", 0)
+    def __init__(self, study: plants.Study, host: str = "127.0.0.1") -> None:
+        self.server = TunerServer(study, host, 0)
         self.thread = threading.Thread(target=self.server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
         self.thread.start()
         self.url = self.server.url
@@ -104,6 +104,21 @@ def test_run_without_parameters_is_the_papers_study(tuner):
     assert answer["metrics"]["share_at_limit"] == 0.0 and answer["output_limit"] is None
 
 
+def test_the_page_says_over_which_samples_each_metric_counts(tuner):
+    """TV(u) is the whole run's (metrics(after=) windows only RMS and max |e|): the page and the
+    guide once called it 'TV(u) after T', the slip issue 25 fixed in docs/tuning.md."""
+    status, answer = tuner.json("/api/run?terminal_time=0.5")
+    assert status == 200
+    t, u = np.asarray(answer["t"]), np.asarray(answer["u"])
+    assert math.isclose(answer["metrics"]["total_variation_u"], np.sum(np.abs(np.diff(u))), rel_tol=1e-12)
+    after = np.sum(np.abs(np.diff(u[t >= 0.5])))
+    assert answer["metrics"]["total_variation_u"] > 1.5 * after  # so the window matters here
+    js = (resources.files("dsmc.tuner") / "static" / "tuner.js").read_text()
+    assert '["TV(u) over the run", "total_variation_u"' in js and "TV(u) after" not in js
+    guide = (REPO / "docs" / "tuner.md").read_text()
+    assert "total variation of u after" not in guide and "over the whole run the total variation of u" in guide
+
+
 def test_points_reduce_the_plot_not_the_metrics(tuner):
     _, full = tuner.json("/api/run?output_limit=5")
     _, reduced = tuner.json("/api/run?output_limit=5&points=2000")
@@ -139,7 +154,7 @@ BAD = [
     ("terminal_time", "0"), ("terminal_time", "abc"), ("phi", "-1"), ("psi", "nan"), ("chi_hat_max", "-5"),
     ("leakage", "-1"), ("error_pole", "3"), ("sigma_wn", "0"), ("sigma_zeta", "-1"), ("eta", "1.5"),
     ("kappa", "-1"), ("kd", "0"), ("g2", "inf"), ("reaching_rate", "-2"), ("output_limit", "0"),
-    ("dt", "1e-9"), ("dt", "0"), ("horizon", "-1"), ("noise", "-1"), ("counts", "2.5"), ("disturbance", "-1"),
+    ("dt", "1e-9"), ("dt", "0"), ("horizon", "-1"), ("horizon", "1e12"), ("noise", "-1"), ("counts", "2.5"), ("counts", "4294967296"), ("disturbance", "-1"),
     ("switching", "bang-bang"), ("adaptation", "magic"), ("sensors", "lidar"), ("acceleration", "guessed"),
     ("points", "7"), ("no_such_setting", "1"),
 ]
@@ -254,10 +269,74 @@ def test_only_loopback_clients_are_served():
         server.server_close()
 
 
+def test_the_ipv6_loopback_is_served():
+    """--host ::1 listens on IPv6 (it was 'Address family for hostname not supported')."""
+    try:
+        server = Tuner(plants.resolve("paper"), host="::1")
+    except OSError as error:  # a machine without IPv6
+        pytest.skip(f"no IPv6 loopback here: {error}")
+    try:
+        assert server.url == f"http://[::1]:{server.server.server_port}/" and not server.server.allow_remote
+        status, answer = server.json("/api/run?points=100")
+        assert status == 200 and answer["samples"] == 10001
+    finally:
+        server.close()
+
+
 def test_a_request_for_another_host_name_is_refused(tuner):
     status, body = tuner.request("/api/run", headers={"Host": "attacker.example:80"})
     assert status == 403 and b"loopback" in body
     assert tuner.request("/api/settings", headers={"Host": "localhost"})[0] == 200
+
+
+def test_a_request_from_a_page_of_another_site_is_refused(tuner):
+    """A page elsewhere can make the user's browser send loopback requests (a form's POST, an
+    image's GET) with a loopback Host: the browser's Origin and Sec-Fetch-Site give it away."""
+    host = tuner.url.split("//", 1)[1].rstrip("/")
+    for headers in ({"Origin": "http://attacker.example"}, {"Origin": "null"},
+                    {"Origin": f"http://{host}.attacker.example"}, {"Sec-Fetch-Site": "cross-site"},
+                    {"Sec-Fetch-Site": "same-site"}):
+        status, body = tuner.request("/api/tune/start?budget=5000", method="POST", headers=headers)
+        assert status == 403 and b"another site" in body, (headers, status, body)
+        assert tuner.request("/api/run?points=100", headers=headers)[0] == 403, headers
+    assert tuner.json("/api/tune") == (200, {"state": "idle"})  # no tune was started
+    # the page's own requests, and an address typed into the browser
+    for headers in ({"Origin": f"http://{host}", "Sec-Fetch-Site": "same-origin"}, {"Sec-Fetch-Site": "none"}):
+        assert tuner.request("/api/settings", headers=headers)[0] == 200, headers
+        assert tuner.request("/api/tune/stop", method="POST", headers=headers)[0] == 200, headers
+
+
+def test_a_client_that_sends_nothing_is_let_go(monkeypatch):
+    """A connection that never completes its request does not hold its thread for ever."""
+    from dsmc.tuner.server import Handler
+
+    assert Handler.timeout is not None and 0 < Handler.timeout <= 60  # the default lets go too
+    monkeypatch.setattr(Handler, "timeout", 0.3)  # (here sooner)
+    server = Tuner(plants.resolve("paper"))
+    try:
+        with socket.create_connection(("127.0.0.1", server.server.server_port), timeout=10) as idle:
+            idle.sendall(b"GET /api/run HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # and never the blank line
+            started = time.monotonic()
+            assert idle.recv(1024) == b""  # closed by the server
+            assert time.monotonic() - started < 5.0
+        assert server.json("/api/run?points=100")[0] == 200
+    finally:
+        server.close()
+
+
+def test_a_failure_of_the_tuner_is_a_500_that_says_so(tuner, monkeypatch, capsys):
+    """A defect (here a stand-in raising KeyError) is answered, not a connection dropped."""
+    from dsmc.tuner import server
+
+    def broken(study, query):
+        raise KeyError("a defect")
+
+    monkeypatch.setattr(server, "run_query", broken)
+    status, answer = tuner.json("/api/run")
+    assert status == 500 and answer == {"error": "the tuner failed: KeyError: 'a defect'", "setting": None}
+    assert "KeyError: 'a defect'" in capsys.readouterr().err  # the traceback, for the bug report
+    monkeypatch.undo()
+    assert tuner.json("/api/run?points=100")[0] == 200
 
 
 def test_the_page_and_its_assets_are_served_from_the_package(tuner):
@@ -409,6 +488,14 @@ def test_design_fills_the_controls_with_the_designed_controller(tuner):
     assert answer["report"] == design.report()
 
 
+def test_design_without_an_output_limit_is_a_400_naming_it(tuner):
+    """The paper's study starts with no limit, and dsmc.design needs the actuator's: pressing
+    Design on the page as it opens was a TypeError inside the handler."""
+    status, answer = tuner.json("/api/design", method="POST")
+    assert status == 400 and answer["setting"] == "output_limit" and "give it a value" in answer["error"], answer
+    assert tuner.json("/api/design?output_limit=none", method="POST")[1]["setting"] == "output_limit"
+
+
 def test_the_design_button_passes_the_setting_and_shows_what_comes_back(tuner, monkeypatch):
     """The button's wiring against dsmc.design's interface, with a stand-in design."""
     calls = []
@@ -461,6 +548,8 @@ def test_tune_runs_in_the_background_and_returns_a_better_setting(tuner):
     assert tuner.json("/api/tune/start?budget=24", method="POST")[0] == 409  # one at a time
     job = _wait(tuner, 240)
     assert job["state"] == "done" and job["done"] == 24, job
+    time.sleep(0.2)
+    assert tuner.json("/api/tune")[1]["seconds"] == job["seconds"]  # the time it took, not since it started
     result = job["result"]
     assert result["cost"] <= result["start_cost"] and result["values"]["horizon"] == 4.0
     study = plants.resolve("paper")
@@ -527,6 +616,52 @@ def test_a_plant_from_a_python_file(tmp_path):
                         ("arm", "two channels")):
         with pytest.raises(dsmc.DsmcError, match=words):
             plants.resolve(spec)
+
+
+RAISING_PLANT = '''
+import dsmc
+
+
+class Table:
+    """A plant whose data ends at t = 0.5 s: its acceleration raises IndexError after."""
+
+    def model(self, t, x):
+        return dsmc.Model(f=-x[1], b=1.0, df_dx2=-1.0)
+
+    def acceleration(self, t, x, u):
+        return [-x[1] + u][int(t > 0.5)]
+
+
+class ModelTable(Table):
+    """Its model's table ends at t = 0.5 s: model raises KeyError after."""
+
+    def model(self, t, x):
+        if t > 0.5:
+            raise KeyError("no model after 0.5 s")
+        return super().model(t, x)
+'''
+
+
+def test_a_plant_from_a_file_that_raises_is_a_400_saying_so(tmp_path):
+    path = tmp_path / "table.py"
+    path.write_text(RAISING_PLANT)
+    server = Tuner(plants.resolve(f"{path}:Table"))
+    try:
+        for query in ("", "?disturbance=2"):  # the plant itself, and scaled by the tuner
+            status, answer = server.json(f"/api/run{query}")
+            assert status == 400 and answer["setting"] is None, answer
+            raised = "IndexError: list index out of range"
+            assert answer["error"] == f"the run failed: the plant {path}:Table raised {raised}", answer
+        assert server.json("/api/run?horizon=0.4")[0] == 200  # still up; the table's own span runs
+    finally:
+        server.close()
+    server = Tuner(plants.resolve(f"{path}:ModelTable"))
+    try:  # Design evaluates the plant's model over the task
+        status, answer = server.json("/api/design?output_limit=50", method="POST")
+        assert status == 400 and answer["setting"] is None, answer
+        assert answer["error"] == f"the run failed: the plant {path}:ModelTable raised KeyError: 'no model after 0.5 s'"
+    finally:
+        server.close()
 
 
 def test_the_python_export_of_a_plant_from_a_file_runs_from_any_folder(tmp_path):

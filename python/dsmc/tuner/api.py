@@ -16,7 +16,7 @@ import numpy as np
 
 from dsmc._dsmc import metrics, simulate
 from dsmc.errors import DsmcError
-from dsmc.tuner.plants import Study
+from dsmc.tuner.plants import Study, plant_errors
 from dsmc.tuner.settings import Run, SettingError, build, parse
 
 __all__ = ["SIGNALS", "metrics_of", "run", "run_query"]
@@ -28,8 +28,9 @@ _RECORD = ["t", "x", "u", "e", "sigma", "chi_hat", "saturated", "reference"]
 
 
 def metrics_of(t: np.ndarray, e: np.ndarray, u: np.ndarray, saturated: np.ndarray, after: float) -> dict[str, Any]:
-    """max |e| and RMS e after ``after`` (the terminal time), TV(u) after it, the share of samples
-    at the output limit, and the rest of ``dsmc.metrics``."""
+    """max |e| and RMS e after ``after`` (the terminal time), TV(u) and the rest of
+    ``dsmc.metrics`` over the whole run (``after`` windows only the two errors), and the share of
+    samples at the output limit."""
     m = metrics(t, e, u, after=after).as_dict()
     m["share_at_limit"] = float(np.mean(saturated)) if len(saturated) else 0.0
     m["after"] = after
@@ -66,8 +67,10 @@ def _json_list(y: np.ndarray) -> list[float | None]:
 
 def run(study: Study, spec: Run, points: int | None = None) -> dict[str, Any]:
     """Simulates ``spec`` on ``study`` and returns the answer of /api/run: t, the signals, the
-    metrics, the effective settings. Raises DsmcError for a run the core refuses or that fails."""
-    sim = simulate(spec.controller, spec.plant, study.reference, list(study.x0), record=_RECORD, **spec.options)
+    metrics, the effective settings. Raises DsmcError for a run the core refuses or that fails,
+    a user's plant raising included (whatever it raises: the run failed, not the tuner)."""
+    with plant_errors(study):
+        sim = simulate(spec.controller, spec.plant, study.reference, list(study.x0), record=_RECORD, **spec.options)
     signals = {
         "x1": sim.x[:, 0], "reference": sim.reference[:, 0], "u": sim.u, "e": sim.e, "sigma": sim.sigma,
         "chi_hat": sim.chi_hat,

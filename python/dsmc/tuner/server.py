@@ -16,7 +16,10 @@ Routes (settings are query parameters, ``name=value``, as in ``/api/run``):
 A bad value is a 400 with JSON ``{"error": message, "setting": name}``. Only loopback clients are
 served unless the server was asked to allow others (``allow_remote``): others are refused before
 their request is read, and a request whose Host header is not the loopback's is refused too (a
-page elsewhere cannot reach the tuner through DNS rebinding).
+page elsewhere cannot reach the tuner through DNS rebinding). In every case a request a page of
+another origin sends (its ``Origin`` or ``Sec-Fetch-Site`` says so) is refused: the page of
+another site cannot start a tune or run simulations through the user's browser. A failure of the
+tuner itself is a 500 with the same JSON, never a dropped connection.
 """
 
 from __future__ import annotations
@@ -24,7 +27,10 @@ from __future__ import annotations
 import ipaddress
 import json
 import math
+import socket
+import sys
 import threading
+import traceback
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -36,7 +42,7 @@ from dsmc.errors import DsmcError
 from dsmc.tuner.api import run_query
 from dsmc.tuner.export import LANGUAGES, export
 from dsmc.tuner.jobs import TuneJob
-from dsmc.tuner.plants import Study
+from dsmc.tuner.plants import Study, plant_errors
 from dsmc.tuner.settings import SETTINGS, SettingError, build, defaults, parse, settings_of
 
 __all__ = ["TunerServer", "is_loopback"]
@@ -65,6 +71,17 @@ def _loopback_host_header(value: str | None) -> bool:
     return host == "localhost" or is_loopback(host)
 
 
+def _same_origin(headers: Any) -> bool:
+    """False for a request a page of another origin made: an ``Origin`` header that is not
+    http:// and the request's own Host, or a browser's ``Sec-Fetch-Site`` other than same-origin
+    or none (an address typed or a bookmark). The Host check alone lets any site's page send the
+    loopback requests (a form's POST starts a tune, an image's GET runs a simulation)."""
+    origin = headers.get("Origin")
+    if origin is not None and origin != f"http://{headers.get('Host', '')}":
+        return False
+    return headers.get("Sec-Fetch-Site", "none") in ("same-origin", "none")
+
+
 def _json_ready(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -85,6 +102,8 @@ class TunerServer(ThreadingHTTPServer):
         self.allow_remote = allow_remote
         self.tune_job: TuneJob | None = None
         self.tune_lock = threading.Lock()
+        if ":" in host:  # an IPv6 address such as ::1 (the base class binds IPv4 only)
+            self.address_family = socket.AF_INET6
         super().__init__((host, port), Handler)
 
     @property
@@ -110,6 +129,10 @@ class Handler(BaseHTTPRequestHandler):
 
     server: TunerServer
     protocol_version = "HTTP/1.1"
+    #: Seconds a connection may wait for a client's next bytes: one thread serves each connection,
+    #: so a client that opens many and sends nothing (or a request a byte at a time) would hold
+    #: threads without end. The page's keep-alive connections idle longer are reopened by the browser.
+    timeout = 30.0
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - the base class's name
         """Quiet: a slider sends many requests."""
@@ -168,6 +191,9 @@ class Handler(BaseHTTPRequestHandler):
         if not self.server.allow_remote and not _loopback_host_header(self.headers.get("Host")):
             self._error(HTTPStatus.FORBIDDEN, "the tuner answers requests addressed to the loopback only")
             return
+        if not _same_origin(self.headers):
+            self._error(HTTPStatus.FORBIDDEN, "the tuner answers its own page only, not a page of another site")
+            return
         parts = urlsplit(self.path)
         try:
             query = dict(parse_qsl(parts.query, keep_blank_values=True, strict_parsing=False))
@@ -199,6 +225,9 @@ class Handler(BaseHTTPRequestHandler):
         except (DsmcError, ValueError, ArithmeticError) as error:
             # The core refused the run, or it failed (diverged, a singular input gain, the user's plant).
             self._error(HTTPStatus.BAD_REQUEST, f"the run failed: {error}")
+        except Exception as error:  # noqa: BLE001 - a defect of the tuner: an answer, not a dropped connection
+            print(f"dsmc tuner: {method} {parts.path}:\n{traceback.format_exc()}", file=sys.stderr, flush=True)
+            self._error(HTTPStatus.INTERNAL_SERVER_ERROR, f"the tuner failed: {type(error).__name__}: {error}")
 
     def _static(self, name: str) -> None:
         folder = resources.files("dsmc.tuner") / "static"
@@ -267,12 +296,15 @@ def designed_settings(study: Study, spec: Any) -> dict[str, Any]:
     """``dsmc.design`` for the plant, sample time, output limit, sensors and noise of ``spec``:
     the tuner's settings of the controller it returns, and its report."""
     v = spec.values
-    design = dsmc.design(
-        study.plant_with(v["disturbance"]), dt=v["dt"], output_limit=v["output_limit"], reference=study.reference,
-        x0=list(study.x0), d_max=study.d_max * v["disturbance"], d_rate_max=None if study.d_rate_max is None
-        else study.d_rate_max * v["disturbance"], sensors="state" if v["sensors"] == "state" else "position",
-        noise=spec.options["noise"], horizon=v["horizon"],
-    )
+    if v["output_limit"] is None:  # the paper's study has none; dsmc.design sizes u for one
+        raise SettingError("output_limit", "Design sizes the controller for the actuator's limit: give it a value")
+    with plant_errors(study):
+        design = dsmc.design(
+            study.plant_with(v["disturbance"]), dt=v["dt"], output_limit=v["output_limit"], reference=study.reference,
+            x0=list(study.x0), d_max=study.d_max * v["disturbance"], d_rate_max=None if study.d_rate_max is None
+            else study.d_rate_max * v["disturbance"], sensors="state" if v["sensors"] == "state" else "position",
+            noise=spec.options["noise"], horizon=v["horizon"],
+        )
     values = settings_of(design.controller, study)
     values.update(dt=v["dt"], horizon=v["horizon"], acceleration=v["acceleration"], noise=v["noise"],
                   counts=v["counts"], disturbance=v["disturbance"])
