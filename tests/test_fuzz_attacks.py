@@ -80,7 +80,7 @@ SIZES = {
     "Differentiator filtering": lambda n: dsmc.Differentiator(2, 1.0, filtering=n),
     "Observer order": lambda n: dsmc.Observer(n, 1.0),
     "Observer filtering": lambda n: dsmc.Observer(2, 1.0, filtering=n),
-    "MultiController channels": lambda n: dsmc.MultiController(channels=n),
+    "Controller channels": lambda n: dsmc.Controller(channels=n),
     "simulate plant_substeps": lambda n: dsmc.simulate(
         dsmc.Controller(), dsmc.InvertedPendulum(), 0.0, [0.1, 0.0], horizon=0.002, dt=1e-3, mode="sampled", plant_substeps=n
     ),
