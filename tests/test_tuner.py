@@ -523,8 +523,7 @@ def test_a_plant_from_a_python_file(tmp_path):
         assert math.isclose(spec.plant.acceleration(0.0, (0.1, 1.0), 2.0), -0.8 + 1.0 - 0.6, rel_tol=1e-12)
         assert answer["samples"] == 5001 and answer["metrics"]["max_after"] < 0.05
     for spec, words in ((f"{path}:not_a_plant", "must be a plant"), (f"{path}:missing", "defines no missing"),
-                        (f"{tmp_path}/none.py:plant", "no file"), ("pendulum", "paper, motor or PATH.py:NAME"),
-                        ("arm", "two channels")):
+                        (f"{tmp_path}/none.py:plant", "no file"), ("pendulum", "paper, motor, arm or PATH.py:NAME")):
         with pytest.raises(dsmc.DsmcError, match=words):
             plants.resolve(spec)
 
@@ -550,6 +549,114 @@ def settings_run(study: plants.Study, spec: settings.Run) -> dict:
     from dsmc.tuner.api import run
 
     return run(study, spec)
+
+
+# The two-link arm (--plant arm) ----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def arm_tuner():
+    t = Tuner(plants.resolve("arm"))
+    yield t
+    t.close()
+
+
+def arm_study_sim(**settings) -> dsmc.Simulation:
+    """The arm study as python -m dsmc arm sets it up (dsmc.studies.arm), sampled as the tuner runs it."""
+    from dsmc.studies import arm
+
+    return arm.run(arm.ArmSettings(mode="sampled", **settings))
+
+
+def assert_the_arm_run_is(answer: dict, sim: dsmc.Simulation) -> None:
+    """``answer`` (all points) holds each joint's signals of ``sim`` and each joint's metrics."""
+    assert answer["channels"] == ["shoulder", "elbow"]
+    assert np.array_equal(answer["t"], sim.t)
+    for name, signal in (("x1", sim.x[:, 0]), ("reference", sim.reference[..., 0]), ("u", sim.u), ("e", sim.e),
+                         ("sigma", sim.sigma), ("chi_hat", sim.chi_hat)):
+        assert np.array_equal(np.array(answer[name]), signal.T), name  # one list per joint, to the bit
+    T = answer["settings"]["terminal_time"]
+    for i, m in enumerate(answer["metrics_per_channel"]):
+        expected = dsmc.metrics(sim.t, sim.e[:, i], sim.u[:, i], after=T).as_dict()
+        for name, value in expected.items():
+            assert close(m[name], value, 1e-12), (i, name)
+        assert m["share_at_limit"] == float(np.mean(sim.saturated[:, i]))
+    for name, value in answer["metrics"].items():  # the worse joint
+        values = [m[name] for m in answer["metrics_per_channel"]]
+        assert value == (None if None in values else max(values)), name
+
+
+def test_the_arm_runs_the_arm_study_on_both_joints(arm_tuner):
+    status, answer = arm_tuner.json("/api/run")
+    assert status == 200, answer
+    assert_the_arm_run_is(answer, arm_study_sim())
+    # both joints track: max |e| after T below 0.05 rad (0.039 rad for the elbow, over t >= T while chi^ adapts)
+    assert all(m["max_after"] < 0.05 for m in answer["metrics_per_channel"])
+
+
+def test_an_arm_setting_applies_to_both_joints(arm_tuner):
+    status, answer = arm_tuner.json("/api/run?psi=20&output_limit=15&terminal_time=0.5&acceleration=nominal")
+    assert status == 200, answer
+    sim = arm_study_sim(psi=20.0, terminal_time=0.5, acceleration="nominal", controller={"output_limit": 15.0})
+    assert_the_arm_run_is(answer, sim)
+    assert answer["metrics"]["max_abs_u"] <= 15.0 and answer["metrics"]["share_at_limit"] > 0.0
+
+
+def test_the_arm_disturbance_scale_scales_its_torque():
+    arm = dsmc.TwoLinkArm.standard()
+    for scale in (0.0, 0.5, 3.0):
+        scaled = plants.resolve("arm").plant_with(scale)
+        for t, q_dot in ((0.3, [0.1, -0.2]), (2.0, [1.0, 0.5])):
+            assert np.allclose(scaled.disturbance.torque(t, q_dot), scale * arm.disturbance.torque(t, q_dot),
+                               rtol=1e-15, atol=0.0)
+        assert scaled.mass2 == arm.mass2 and scaled.inertia1 == arm.inertia1 and scaled.gravity == arm.gravity
+
+
+def test_the_arm_reduces_each_joint_as_one_channel(arm_tuner, tuner):
+    _, full = arm_tuner.json("/api/run")
+    status, reduced = arm_tuner.json("/api/run?points=500")
+    assert status == 200 and reduced["metrics"] == full["metrics"]
+    assert len(reduced["t"]) == 500
+    for name in ("x1", "u", "e"):
+        assert len(reduced[name]) == 2 and all(len(row) == 500 for row in reduced[name])
+        for row, whole in zip(reduced[name], full[name]):
+            assert min(row) == min(whole) and max(row) == max(whole)  # the envelope is kept
+    assert "channels" not in tuner.json("/api/run?points=500")[1]
+
+
+@pytest.mark.parametrize("name, value", [("psi", "-1"), ("dt", "0"), ("disturbance", "-1"), ("output_limit", "0"),
+                                         ("sensors", "observer"), ("noise", "1e-3"), ("counts", "4096")])
+def test_a_bad_arm_value_is_a_400_naming_its_setting(arm_tuner, name, value):
+    status, answer = arm_tuner.json(f"/api/run?{name}={value}")
+    assert status == 400, answer
+    assert answer["setting"] == name and answer["error"].startswith(f"{name}: "), answer
+
+
+def test_the_arm_refuses_what_is_one_channel_only(arm_tuner):
+    for path, words in (("/api/design", "Design (dsmc.design) supports one channel"),
+                        ("/api/tune/start", "Tune (dsmc.tune) supports one channel")):
+        status, answer = arm_tuner.json(path, "POST")
+        assert status == 400 and words in answer["error"], answer
+    for language in ("rust", "c"):
+        status, body = arm_tuner.request(f"/api/export?language={language}")
+        answer = json.loads(body)
+        assert status == 400 and answer["setting"] == "language" and "one channel" in answer["error"], answer
+    status, info = arm_tuner.json("/api/settings")
+    assert status == 200 and info["channels"] == ["shoulder", "elbow"] and info["units"]["u"] == "N m"
+
+
+@pytest.mark.parametrize("query", ["", "psi=20&disturbance=2&output_limit=20&acceleration=nominal&switching=sign"])
+def test_the_python_export_of_the_arm_reproduces_each_joints_metrics(tmp_path, arm_tuner, query):
+    status, answer = arm_tuner.json(f"/api/run?{query}")
+    assert status == 200, answer
+    status, code = arm_tuner.request(f"/api/export?language=python&{query}")
+    assert status == 200
+    exported = _run_export(code.decode(), tmp_path)
+    assert len(exported) == 2
+    for joint, page in zip(exported, answer["metrics_per_channel"]):
+        for name, value in page.items():
+            if name != "after":
+                assert close(joint[name], value), (name, joint[name], value)
 
 
 def test_the_motor_is_the_tuning_guides_model_from_plant():

@@ -47,8 +47,18 @@ def _playwright():
 
 @pytest.fixture()
 def page():
+    yield from _open("paper")
+
+
+@pytest.fixture()
+def arm_page():
+    yield from _open("arm")
+
+
+def _open(plant: str):
+    """The page of a tuner of ``plant`` in headless chromium, once its first run is drawn."""
     sync_playwright = _playwright()
-    server = TunerServer(plants.resolve("paper"), "127.0.0.1", 0)
+    server = TunerServer(plants.resolve(plant), "127.0.0.1", 0)
     thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
     thread.start()
     try:
@@ -133,6 +143,41 @@ def test_move_a_slider_see_the_change_export_and_rerun(page, tmp_path, record_pr
     page.screenshot(path=str(target), full_page=True)
     png = Path(target).read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 50_000
+
+
+def test_the_arm_plots_both_joints_and_exports_them(arm_page, tmp_path):
+    page = arm_page
+    assert page.locator("#channels-note").is_visible()
+    assert "each control sets all of them alike" in page.locator("#channels-note").inner_text()
+    heads = page.locator("#metrics thead th").all_inner_texts()
+    assert heads == ["", "shoulder", "elbow", "baseline (worse joint)"]
+    labels = page.evaluate("tuner.plots.map(p => p.series.map(s => s.label))")
+    assert labels[0][1:] == ["x1 shoulder", "baseline shoulder", "x1d shoulder", "x1 elbow", "baseline elbow",
+                             "x1d elbow"]
+    assert all(any("shoulder" in x for x in plot) and any("elbow" in x for x in plot) for plot in labels)
+    start = page.evaluate("tuner.current.metrics_per_channel")
+    elbow_cell = page.locator('#metrics tr[data-metric="max_after"] td').nth(2).inner_text()
+    page.fill("#box-psi", "10")
+    page.press("#box-psi", "Enter")
+    page.locator("#box-psi").blur()
+    _settled(page, "psi")
+    moved = page.evaluate("tuner.current")
+    assert all(m["max_after"] != s["max_after"] for m, s in zip(moved["metrics_per_channel"], start))
+    assert page.locator('#metrics tr[data-metric="max_after"] td').nth(2).inner_text() != elbow_cell
+    # the error plot: t, then each joint's e and its baseline, 2000 points each
+    assert page.evaluate("tuner.plots[1].data.map(d => d.length)") == [2000] * 5
+
+    page.select_option("#language", "python")
+    page.click("#export")
+    page.wait_for_function("document.getElementById('export-code').textContent.includes('dsmc.simulate')")
+    script = tmp_path / "tuned.py"
+    script.write_text(page.locator("#export-code").text_content())
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    for joint, shown in zip(json.loads(done.stdout), moved["metrics_per_channel"], strict=True):
+        for name, value in shown.items():
+            if name != "after" and value is not None:
+                assert abs(joint[name] - value) <= 1e-9 * max(1.0, abs(value)), (name, joint[name], value)
 
 
 def test_tune_shows_its_progress_and_fills_the_controls(page):

@@ -42,8 +42,9 @@ unless --host says otherwise. Ctrl-C stops it. docs/tuner.md describes it."""
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The tuner's options: --plant, --host, --port, --no-browser."""
     parser.add_argument(
-        "--plant", default="paper", metavar="paper|motor|PATH.py:NAME",
-        help="the plant: the paper's pendulum, the DC motor of docs/tuning.md, or NAME in the file PATH.py "
+        "--plant", default="paper", metavar="paper|motor|arm|PATH.py:NAME",
+        help="the plant: the paper's pendulum, the DC motor of docs/tuning.md, the two-link arm of "
+        "python -m dsmc arm (each setting on both joints), or NAME in the file PATH.py "
         "(a dsmc.model_from plant, any object with model and acceleration, or a class of them)",
     )
     parser.add_argument(

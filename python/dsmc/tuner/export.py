@@ -8,13 +8,16 @@
 Every number is written with ``repr``, which reads back as the same double in all three
 languages, so the exported controller is the plotted one bit for bit. The Rust and C exports are
 the controller only: the plant, the reference and the sample loop are the firmware's; a comment
-in each says how the plotted run sampled and measured.
+in each says how the plotted run sampled and measured. They are one channel's: for a plant of N
+channels (``--plant arm``), whose law couples the channels through B, they are refused
+(``SettingError`` on ``language``) and the Python export runs the N channels.
 """
 
 from __future__ import annotations
 
+from dsmc._dsmc import Sine
 from dsmc.tuner.plants import Study
-from dsmc.tuner.settings import Run, canonical_keywords
+from dsmc.tuner.settings import Run, SettingError, canonical_keywords
 
 __all__ = ["LANGUAGES", "export"]
 
@@ -42,6 +45,8 @@ def _plant_code(study: Study, scale: float) -> str:
             f"    state_amp={scale * d.state_amp!r}, time_amp={scale * d.time_amp!r}, time_freq={d.time_freq!r},\n"
             f"    input_amp={scale * d.input_amp!r}, input_freq={d.input_freq!r}))"
         )
+    if study.channels:
+        return f"dsmc.tuner.plants.scaled_arm({study.plant_code}, {scale!r})"
     return f"dsmc.tuner.plants.ScaledDisturbance({study.plant_code}, {scale!r})"
 
 
@@ -61,8 +66,25 @@ def _python(study: Study, spec: Run) -> str:
         make = "Observer" if v["sensors"] == "observer" else "Differentiator"
         lipschitz = "" if v["lipschitz"] is None else f"lipschitz={v['lipschitz']!r}"
         options.append(f"estimator=dsmc.{make}({lipschitz})")
-    in_python = not study.plant_code.startswith("dsmc.InvertedPendulum")
-    imports = "import dsmc\n" + ("import dsmc.tuner.plants\n" if in_python else "")
+    plant = _plant_code(study, v["disturbance"])
+    imports = "import dsmc\n" + ("import dsmc.tuner.plants\n" if "dsmc.tuner." in plant else "")
+    channels = f"channels={len(study.channels)},\n    " if study.channels else ""
+    if study.channels:
+        reference = "[" + ", ".join(_sine(r) for r in study.reference) + "]"
+        x0 = repr([list(row) for row in study.x0])
+        metrics = (
+            "metrics = [\n"
+            "    dict(dsmc.metrics(sim.t, sim.e[:, i], sim.u[:, i], after=controller.terminal_time[i]).as_dict(),\n"
+            "         share_at_limit=float(sim.saturated[:, i].mean()))\n"
+            f"    for i in range({len(study.channels)})  # {', '.join(study.channels)}\n"
+            "]"
+        )
+    else:
+        reference, x0 = _sine(r), repr(list(study.x0))
+        metrics = (
+            "metrics = dsmc.metrics(sim.t, sim.e, sim.u, after=controller.terminal_time).as_dict()\n"
+            'metrics["share_at_limit"] = float(sim.saturated.mean())'
+        )
     return f'''"""The run dsmc's tuner plotted ({_run_comment(study, spec)}): prints its metrics as JSON."""
 import json
 
@@ -70,18 +92,21 @@ import json
 gains = dsmc.Gains({gains})
 controller = dsmc.Controller(
     gains,
-    {keywords},
+    {channels}{keywords},
 )
-plant = {_plant_code(study, v["disturbance"])}
-reference = dsmc.Sine({r.amplitude!r}, omega={r.omega!r}, phase={r.phase!r}, offset={r.offset!r})
+plant = {plant}
+reference = {reference}
 sim = dsmc.simulate(
-    controller, plant, reference, {list(study.x0)!r},
+    controller, plant, reference, {x0},
     {", ".join(options)},
 )
-metrics = dsmc.metrics(sim.t, sim.e, sim.u, after=controller.terminal_time).as_dict()
-metrics["share_at_limit"] = float(sim.saturated.mean())
+{metrics}
 print(json.dumps(metrics))
 '''
+
+
+def _sine(r: Sine) -> str:
+    return f"dsmc.Sine({r.amplitude!r}, omega={r.omega!r}, phase={r.phase!r}, offset={r.offset!r})"
 
 
 def _optional(value: float | None, none: str) -> str:
@@ -168,6 +193,12 @@ dsmc_status tuned_config(dsmc_config_f64 *config) {{
 
 
 def export(study: Study, spec: Run, language: str) -> str:
-    """The code of ``language`` ("python", "rust" or "c") for the run ``spec`` on ``study``."""
+    """The code of ``language`` ("python", "rust" or "c") for the run ``spec`` on ``study``.
+    SettingError for Rust or C on a plant of N channels."""
+    if study.channels and language != "python":
+        raise SettingError(
+            "language", f"the {language} export is one channel's Config (dsmc-core's scalar controller), and "
+            f"--plant {study.spec} has {len(study.channels)} coupled channels: export python",
+        )
     return {"python": _python, "rust": _rust, "c": _c}[language](study, spec)
 

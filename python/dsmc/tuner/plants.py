@@ -5,6 +5,9 @@ the controller it starts from, the units of its signals, and how exported code r
   x0 = (0.5, -1), 10 s at 1 kHz) and ``Controller.paper()``.
 - ``motor``: the DC-motor position loop of docs/tuning.md section 5 (current in A, a model wrong
   by 10 % in inertia and 50 % in friction, a 0.05 N m load step at 2 s) and its controller.
+- ``arm``: the two-link arm of ``python -m dsmc arm`` (dsmc.studies.arm: ``TwoLinkArm.standard()``,
+  q1d = 0.5 sin t and q2d = 0.4 + 0.3 sin 1.5 t from q(0) = (0.2, 0.6) at rest, 15 s at 1 kHz, the
+  paper's gains and law with psi = 50), sampled; every setting applies to both joints.
 - ``PATH.py:NAME``: a plant of the user's, ``NAME`` in the Python file ``PATH.py``: an object with
   ``model`` and ``acceleration`` (a ``dsmc.model_from`` plant, a ``dsmc.Plant``), or a class of
   such objects built without arguments; the reference x1d = 0.5 sin t from rest, 5 s at 1 kHz,
@@ -20,26 +23,28 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dsmc._dsmc import Disturbance, Gains, InvertedPendulum, Model, Sine
+from dsmc._dsmc import ArmDisturbance, Disturbance, Gains, InvertedPendulum, Model, Sine, TwoLinkArm
 from dsmc.errors import DsmcError
 from dsmc.plant import Plant
 
 __all__ = ["NAMES", "Motor", "ScaledDisturbance", "Study", "resolve"]
 
 #: The built-in studies of ``--plant``.
-NAMES = ("paper", "motor")
+NAMES = ("paper", "motor", "arm")
 
 
 @dataclass(frozen=True)
 class Study:
     """One plant and everything the tuner runs with it but does not let the user change."""
 
-    #: What ``--plant`` said: "paper", "motor" or "PATH.py:NAME".
+    #: What ``--plant`` said: "paper", "motor", "arm" or "PATH.py:NAME".
     spec: str
     #: The plant with its own disturbance (scale 1).
     plant: Any
-    reference: Sine
-    x0: tuple[float, float]
+    #: The reference, or one per channel.
+    reference: Sine | tuple[Sine, ...]
+    #: (x1, x2), or for N channels ((x1 per channel), (x2 per channel)).
+    x0: tuple[Any, Any]
     horizon: float
     dt: float
     #: The keywords of ``dsmc.Controller`` the tuner starts from (gains included, as ``gains``).
@@ -51,6 +56,8 @@ class Study:
     units: dict[str, str] = field(default_factory=lambda: {"x1": "", "u": ""})
     #: A line of Python that rebuilds ``plant`` (scale 1) in exported code, given ``import dsmc``.
     plant_code: str = ""
+    #: The names of the channels: () for one channel; for N, each control sets all N alike.
+    channels: tuple[str, ...] = ()
 
     @property
     def is_pendulum(self) -> bool:
@@ -61,6 +68,8 @@ class Study:
         """The plant with its disturbance multiplied by ``scale`` (1: the plant itself)."""
         if scale == 1.0:
             return self.plant
+        if isinstance(self.plant, TwoLinkArm):
+            return scaled_arm(self.plant, scale)
         if self.is_pendulum:
             p, d = self.plant, self.plant.disturbance
             return InvertedPendulum(
@@ -75,6 +84,20 @@ def scaled_disturbance(d: Disturbance, scale: float) -> Disturbance:
     return Disturbance(
         state_amp=scale * d.state_amp, time_amp=scale * d.time_amp, time_freq=d.time_freq,
         input_amp=scale * d.input_amp, input_freq=d.input_freq,
+    )
+
+
+def scaled_arm(arm: TwoLinkArm, scale: float) -> TwoLinkArm:
+    """``arm`` with its disturbance torque and friction multiplied by ``scale``, its frequencies kept."""
+    d = arm.disturbance
+    return TwoLinkArm(
+        mass1=arm.mass1, length1=arm.length1, com1=arm.com1, inertia1=arm.inertia1, mass2=arm.mass2,
+        length2=arm.length2, com2=arm.com2, inertia2=arm.inertia2, gravity=arm.gravity,
+        disturbance=ArmDisturbance(
+            amplitude1=scale * d.amplitude1, amplitude2=scale * d.amplitude2, frequency1=d.frequency1,
+            frequency2=d.frequency2, viscous1=scale * d.viscous1, viscous2=scale * d.viscous2,
+            coulomb1=scale * d.coulomb1, coulomb2=scale * d.coulomb2, coulomb_width=d.coulomb_width,
+        ),
     )
 
 
@@ -148,11 +171,27 @@ def _motor() -> Study:
     )
 
 
+def _arm() -> Study:
+    from dsmc.studies import arm  # the study's setup, not a copy of it
+
+    settings = arm.ArmSettings(mode="sampled")
+    c = arm.controller(settings).channel(0)  # both joints alike
+    return Study(
+        spec="arm", plant=TwoLinkArm.standard(), reference=tuple(arm.arm_reference()), x0=arm.ARM_X0,
+        horizon=settings.horizon, dt=settings.dt,
+        controller=dict(gains=c.gains, terminal_time=c.terminal_time, switching=c.switching, phi=c.phi,
+                        adaptation="paper", psi=c.psi, chi_hat0=c.chi_hat0, leakage=c.leakage,
+                        chi_hat_max=c.chi_hat_max, u0=c.u0),
+        d_max=20.0, d_rate_max=None, units={"x1": "rad", "u": "N m"}, plant_code="dsmc.TwoLinkArm.standard()",
+        channels=arm.ARM_JOINTS,
+    )
+
+
 def _load_object(spec: str) -> Any:
     """``NAME`` of the file ``PATH.py`` in ``PATH.py:NAME``; DsmcError saying what is wrong."""
     path_text, sep, name = spec.rpartition(":")
     if not sep or not path_text.endswith(".py") or not name.isidentifier():
-        raise DsmcError(f"--plant must be paper, motor or PATH.py:NAME, not {spec!r}")
+        raise DsmcError(f"--plant must be paper, motor, arm or PATH.py:NAME, not {spec!r}")
     path = Path(path_text)
     if not path.is_file():
         raise DsmcError(f"--plant {spec}: no file {path}")
@@ -194,15 +233,12 @@ def _user(spec: str) -> Study:
 
 
 def resolve(spec: str) -> Study:
-    """The study of ``--plant spec``: "paper", "motor" or "PATH.py:NAME". Raises DsmcError for a
+    """The study of ``--plant spec``: "paper", "motor", "arm" or "PATH.py:NAME". Raises DsmcError for a
     spec that names no plant, saying why."""
     if spec == "paper":
         return _paper()
     if spec == "motor":
         return _motor()
     if spec == "arm":
-        raise DsmcError(
-            "--plant arm: the two-link arm has two channels, and the tuner runs plants of one channel "
-            "(x1, x2 and u scalars); a channel of the arm alone is a plant of PATH.py:NAME"
-        )
+        return _arm()
     return _user(spec)

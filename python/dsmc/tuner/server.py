@@ -217,7 +217,7 @@ class Handler(BaseHTTPRequestHandler):
         study = self.server.study
         self._json(_json_ready({
             "plant": study.spec, "units": study.units, "settings": [s.as_dict() for s in SETTINGS],
-            "values": defaults(study), "tune": TuneJob.available(),
+            "values": defaults(study), "tune": TuneJob.available(), "channels": list(study.channels),
         }))
 
     def _export(self, query: dict[str, str]) -> None:
@@ -229,7 +229,18 @@ class Handler(BaseHTTPRequestHandler):
         code = export(study, build(study, parse(query)), language)
         self._send(200, code.encode(), "text/plain; charset=utf-8")
 
+    def _one_channel_only(self, what: str) -> bool:
+        """A 400 saying ``what`` supports one channel, when the study has N; True if refused."""
+        study = self.server.study
+        if not study.channels:
+            return False
+        self._error(HTTPStatus.BAD_REQUEST,
+                    f"{what} supports one channel, and --plant {study.spec} has {len(study.channels)}")
+        return True
+
     def _design(self, query: dict[str, str]) -> None:
+        if self._one_channel_only("Design (dsmc.design)"):
+            return
         study = self.server.study
         spec = build(study, parse(query))
         self._json(_json_ready(designed_settings(study, spec)))
@@ -242,6 +253,8 @@ class Handler(BaseHTTPRequestHandler):
             raise SettingError("budget", f"must be a whole number, not {budget_text!r}") from None
         if not 2 <= budget <= 5000:
             raise SettingError("budget", f"must lie in [2, 5000], not {budget}")
+        if self._one_channel_only("Tune (dsmc.tune)"):
+            return
         if not TuneJob.available():
             self._error(HTTPStatus.NOT_IMPLEMENTED, "dsmc.tune needs the package cma: pip install 'dsmc[tune]'")
             return

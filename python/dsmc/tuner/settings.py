@@ -287,12 +287,22 @@ def _controller(study: Study, values: Mapping[str, Any]) -> Controller:
 class Run:
     """What ``dsmc.simulate`` is called with for one setting of the tuner."""
 
+    #: The controller of one channel: for N channels, each channel's.
     controller: Controller
     plant: Any
     #: The keywords of ``dsmc.simulate`` besides the controller, plant, reference and x0.
     options: dict[str, Any]
     #: Every setting's value: the ones given over the study's defaults.
     values: dict[str, Any]
+    #: The number of channels of the plant.
+    channels: int = 1
+
+    @property
+    def simulated(self) -> Controller:
+        """The controller ``dsmc.simulate`` runs: ``controller``, or N channels of it."""
+        if self.channels == 1:
+            return self.controller
+        return Controller(**canonical_keywords(self.controller), channels=self.channels)
 
 
 def build(study: Study, values: Mapping[str, Any]) -> Run:
@@ -314,6 +324,8 @@ def build(study: Study, values: Mapping[str, Any]) -> Run:
             "or a shorter horizon)",
         )
     counts, noise_std = everything["counts"], everything["noise"]
+    if study.channels:
+        _one_channel_only(study, everything)
     if not (math.isfinite(counts) and counts >= 0.0 and counts == int(counts) and counts <= 2**32):
         raise SettingError("counts", f"must be a whole number in [0, 2^32], not {counts}")
     noise = None
@@ -327,4 +339,15 @@ def build(study: Study, values: Mapping[str, Any]) -> Run:
     # with an estimator x2' is the estimator's: the acceleration setting applies to a measured state
     acceleration = everything["acceleration"] if estimator is None else None
     options = dict(horizon=horizon, dt=dt, mode="sampled", acceleration=acceleration, noise=noise, estimator=estimator)
-    return Run(controller, plant, options, everything)
+    return Run(controller, plant, options, everything, max(len(study.channels), 1))
+
+
+def _one_channel_only(study: Study, values: Mapping[str, Any]) -> None:
+    """SettingError for a sensor setting of one channel only (docs/channels.md) on an N-channel plant."""
+    n = len(study.channels)
+    for name, one_channel in (("sensors", "state"), ("noise", 0.0), ("counts", 0.0)):
+        if values[name] != one_channel:
+            raise SettingError(
+                name, f"must be {one_channel} for the {n} channels of --plant {study.spec}: measurement noise "
+                f"and velocity estimators support one channel (given {values[name]!r})",
+            )

@@ -4,7 +4,7 @@
 "use strict";
 
 const tuner = {
-  settings: [], defaults: {}, texts: {}, units: {}, current: null, baseline: null, plots: [],
+  settings: [], defaults: {}, texts: {}, units: {}, channels: [], current: null, baseline: null, plots: [],
   lastRedrawMs: null, runs: 0, inputs: {},
 };
 window.tuner = tuner;
@@ -214,22 +214,30 @@ function formatMetric(value, unit) {
   return `${Number(value.toPrecision(3))}${unit ? " " + unit : ""}`;
 }
 
+// One channel: this setting and the baseline. N channels: each channel's, then the baseline's
+// worse channel.
 function drawMetrics() {
-  const body = $("metrics").tBodies[0];
+  const table = $("metrics");
+  const channels = tuner.channels;
+  const head = channels.length ? ["", ...channels, "baseline (worse joint)"] : ["", "this setting", "baseline"];
+  table.tHead.rows[0].innerHTML = "";
+  for (const text of head) table.tHead.rows[0].appendChild(document.createElement("th")).textContent = text;
+  const body = table.tBodies[0];
   body.innerHTML = "";
   for (const [label, key, unit] of metricRows()) {
     const row = body.insertRow();
     row.dataset.metric = key;
     row.insertCell().textContent = label;
-    row.insertCell().textContent = formatMetric(tuner.current.metrics[key], unit);
+    const current = channels.length ? tuner.current.metrics_per_channel : [tuner.current.metrics];
+    for (const m of current) row.insertCell().textContent = formatMetric(m[key], unit);
     row.insertCell().textContent = tuner.baseline ? formatMetric(tuner.baseline.metrics[key], unit) : "—";
   }
 }
 
 // The baseline's signal at the current run's times (the two runs may differ in horizon or dt).
-function resampled(base, name, t) {
+function resampled(base, name, t, channel) {
   const bt = base.t;
-  const by = base[name];
+  const by = channelOf(base, name, channel);
   const out = new Array(t.length);
   let j = 0;
   for (let i = 0; i < t.length; i++) {
@@ -256,11 +264,24 @@ function panels() {
   ];
 }
 
+// The channels of the plant (the arm's joints): one series per channel, [""] for one channel.
+function channelNames() {
+  return tuner.channels.length ? tuner.channels : [""];
+}
+
+// Channel i's series of a signal: the signal itself for one channel, its row i for N.
+function channelOf(run, name, i) {
+  return tuner.channels.length ? run[name][i] : run[name];
+}
+
 function plotData(panel) {
   const c = tuner.current;
-  const data = [c.t, c[panel.signal]];
-  data.push(tuner.baseline ? resampled(tuner.baseline, panel.signal, c.t) : c.t.map(() => null));
-  for (const [name] of panel.extra || []) data.push(c[name]);
+  const data = [c.t];
+  channelNames().forEach((_, i) => {
+    data.push(channelOf(c, panel.signal, i));
+    data.push(tuner.baseline ? resampled(tuner.baseline, panel.signal, c.t, i) : c.t.map(() => null));
+    for (const [name] of panel.extra || []) data.push(channelOf(c, name, i));
+  });
   if (panel.limit) {
     const limit = c.output_limit;
     data.push(c.t.map(() => (limit === null ? null : limit)));
@@ -269,13 +290,20 @@ function plotData(panel) {
   return data;
 }
 
+const CHANNEL_COLORS = [["#0b57d0", "#999", "#222"], ["#e37400", "#d7b98e", "#7a4a00"]];
+
 function plotOptions(panel, width) {
-  const series = [
-    { label: "t (s)", value: (u, v) => (v === null ? "" : v.toFixed(3)) },
-    { label: panel.signal === "x1" ? "x1" : panel.axis.split(" ")[0], stroke: "#0b57d0", width: 1.5 },
-    { label: "baseline", stroke: "#999", width: 1.2, dash: [6, 4] },
-  ];
-  for (const [, label, color, dash] of panel.extra || []) series.push({ label, stroke: color, width: 1, dash });
+  const series = [{ label: "t (s)", value: (u, v) => (v === null ? "" : v.toFixed(3)) }];
+  channelNames().forEach((channel, i) => {
+    const [color, baseColor, extraColor] = CHANNEL_COLORS[i % CHANNEL_COLORS.length];
+    const suffix = channel ? ` ${channel}` : "";
+    const name = panel.signal === "x1" ? "x1" : panel.axis.split(" ")[0];
+    series.push({ label: `${name}${suffix}`, stroke: color, width: 1.5 });
+    series.push({ label: `baseline${suffix}`, stroke: baseColor, width: 1.2, dash: [6, 4] });
+    for (const [, label, , dash] of panel.extra || []) {
+      series.push({ label: `${label}${suffix}`, stroke: channel ? extraColor : "#222", width: 1, dash });
+    }
+  });
   if (panel.limit) {
     series.push({ label: "+limit", stroke: "#c62828", width: 1, dash: [3, 3] });
     series.push({ label: "−limit", stroke: "#c62828", width: 1, dash: [3, 3] });
@@ -400,8 +428,14 @@ async function init() {
   tuner.settings = info.settings;
   tuner.defaults = info.values;
   tuner.units = info.units;
+  tuner.channels = info.channels || [];
   tuner.canTune = info.tune;
   $("plant-name").textContent = `— plant: ${info.plant}`;
+  if (tuner.channels.length) {
+    $("channels-note").textContent = `${tuner.channels.length} channels (${tuner.channels.join(", ")}): each control `
+      + "sets all of them alike; Design, Tune and the Rust and C exports are one channel's and are refused.";
+    $("channels-note").hidden = false;
+  }
   if (!info.tune) $("tune").title = "dsmc.tune needs the optional package cma: pip install 'dsmc[tune]'";
   tuneButtons(false);
   buildControls();
