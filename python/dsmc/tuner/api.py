@@ -88,7 +88,7 @@ def _json_metrics(m: dict[str, Any]) -> dict[str, Any]:
 def run(study: Study, spec: Run, points: int | None = None) -> dict[str, Any]:
     """Simulates ``spec`` on ``study`` and returns the answer of /api/run: t, the signals, the
     metrics, the effective settings. Raises DsmcError for a run the core refuses or that fails."""
-    reference = list(study.reference) if study.channels else study.reference
+    reference = list(study.reference) if isinstance(study.reference, tuple) else study.reference
     x0 = [list(row) for row in study.x0] if study.channels else list(study.x0)
     sim = simulate(spec.simulated, spec.plant, reference, x0, record=_RECORD, **spec.options)
     # (n,) per signal for one channel; (N, n) for N: one row per channel

@@ -69,8 +69,8 @@ def _python(study: Study, spec: Run) -> str:
     plant = _plant_code(study, v["disturbance"])
     imports = "import dsmc\n" + ("import dsmc.tuner.plants\n" if "dsmc.tuner." in plant else "")
     channels = f"channels={len(study.channels)},\n    " if study.channels else ""
-    if study.channels:
-        reference = "[" + ", ".join(_sine(r) for r in study.reference) + "]"
+    if isinstance(r, tuple):
+        reference = "[" + ", ".join(_sine(one) for one in r) + "]"
         x0 = repr([list(row) for row in study.x0])
         metrics = (
             "metrics = [\n"
