@@ -170,7 +170,7 @@ def examples():
         dsmc.InvertedPendulum: [PENDULUM, dsmc.InvertedPendulum(pole_mass=0.2, disturbance=dsmc.Disturbance.none())],
         dsmc.Model: [PENDULUM.model(0.3, (0.2, -0.1))],
         dsmc.MeasurementNoise: [dsmc.MeasurementNoise(), dsmc.MeasurementNoise(x1=1e-3, x2=2e-2, counts=4096, seed=7)],
-        dsmc.Actuator: [dsmc.Actuator(), dsmc.Actuator(rate_limit=5.0, lag=0.02, delay_samples=3, quantization=0.1, limit=4.0, report_applied=True)],
+        dsmc.Actuator: [dsmc.Actuator(), dsmc.Actuator(rate_limit=5.0, lag=0.02, delay_samples=3, quantization=0.1, limit=4.0), dsmc.Actuator(rate_limit=5.0, limit=4.0, report_applied=True)],
         dsmc.Schedule: [dsmc.Schedule([1.0], [dsmc.Gains.paper()]), dsmc.Schedule([0.0, 2.0], [dsmc.Gains.paper(), dsmc.Gains(kp=8.0)])],
         dsmc.Metrics: [dsmc.metrics(sim.t, sim.e, sim.u, after=0.1)],
         dsmc.Simulation: [sim, sparse, multi_sim],

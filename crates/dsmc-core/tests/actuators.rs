@@ -319,6 +319,20 @@ fn the_actuator_model_delays_quantizes_slews_lags_and_limits() {
     let slewed = run(&mut c.clone(), dt, Actuator { rate_limit: Some(rate), ..Actuator::ideal() }).unwrap();
     assert!(slewed.windows(2).all(|w| (w[1].applied - w[0].applied).abs() <= rate * dt * (1.0 + 1e-12)));
 
+    // Slew, then lag: the slew stage steps from its own last value, the lag follows it. Against the
+    // same two stages written out from the recorded commands (exactly solved lag, its mean).
+    let tau_slew = 0.05;
+    let both = Actuator { rate_limit: Some(rate), lag: Some(tau_slew), ..Actuator::ideal() };
+    let slewed_lagged = run(&mut c.clone(), dt, both).unwrap();
+    let (mut slew, mut lag) = (0.0f64, 0.0f64);
+    for p in &slewed_lagged {
+        slew += (p.output.u - slew).clamp(-rate * dt, rate * dt);
+        let decay = (-dt / tau_slew).exp();
+        let mean = slew + (lag - slew) * (1.0 - decay) * tau_slew / dt;
+        lag = slew + (lag - slew) * decay;
+        assert!((p.applied - mean).abs() <= 1e-9 * (1.0 + slew.abs()), "t {}: {} vs {mean}", p.t, p.applied);
+    }
+
     let limit = 2.0;
     let limited = run(&mut c.clone(), dt, Actuator { limit: Some(limit), ..Actuator::ideal() }).unwrap();
     assert!(
@@ -367,6 +381,11 @@ fn an_actuator_model_is_refused_where_it_cannot_act() {
         Actuator { delay_samples: 17, ..Actuator::ideal() },
         Actuator { lag: Some(0.0), ..Actuator::ideal() },
         Actuator { quantization: Some(f64::NAN), ..Actuator::ideal() },
+        // Told what a quantizer, a delay or a lag gave, the controller would continue from it: a
+        // quantizer's step would then hold u wherever |u' dt| < q / 2.
+        Actuator { quantization: Some(0.05), reports_applied: true, ..Actuator::ideal() },
+        Actuator { delay_samples: 1, reports_applied: true, ..Actuator::ideal() },
+        Actuator { lag: Some(0.02), reports_applied: true, ..Actuator::ideal() },
     ] {
         assert!(bad.validate().is_err());
         assert!(run(&mut c.clone(), 1e-3, bad).is_err());

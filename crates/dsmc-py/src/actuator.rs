@@ -13,13 +13,14 @@ use crate::errors::{core_error, type_error};
 /// Actuator(*, rate_limit=None, lag=None, delay_samples=0, quantization=None, limit=None,
 /// report_applied=False): once per sample, in this order, the command is delayed by
 /// `delay_samples` samples (at most 16), rounded to a multiple of `quantization` (a PWM's or DAC's
-/// step), slewed by at most `rate_limit` dt from the value held before, passed through a
+/// step), slewed by at most `rate_limit` dt from the slew stage's last value, passed through a
 /// first-order lag of time constant `lag` s (solved exactly over the sample; the plant gets its
 /// mean over the sample) and clipped to |u| <= `limit`. The result is held over the sample and
 /// recorded as `u_applied`. With `report_applied`, the controller is told that value at its next
 /// step (Controller.step's `applied=`), and continues from it without winding up; without, it is
-/// not told. Needs mode="sampled". Raises DsmcError for a setting outside [1e-9, 1e9] or a delay
-/// past 16 samples.
+/// not told; `report_applied` goes with a rate limit and a limit only (not with a delay, a
+/// quantization or a lag). Needs mode="sampled". Raises DsmcError for a setting outside
+/// [1e-9, 1e9], a delay past 16 samples, or report_applied with a delay, quantization or lag.
 #[pyclass(name = "Actuator", module = "dsmc", frozen, eq)]
 #[derive(Clone, Copy, PartialEq)]
 pub struct PyActuator {

@@ -30,7 +30,10 @@ pub struct Actuator<R> {
     /// `reports_applied`.
     pub limit: Option<R>,
     /// Whether the controller is told what was applied (its step gets
-    /// [`crate::Actuation::Applied`] with the value held over the interval that just ended).
+    /// [`crate::Actuation::Applied`] with the value held over the interval that just ended). Only
+    /// with the slew limit and the output limit alone: a delayed, quantized or lagged value is no
+    /// limit the controller could wind up against, and continuing from it would freeze its u (a
+    /// quantizer's step would hold u wherever |u' dt| < q / 2).
     pub reports_applied: bool,
 }
 
@@ -41,7 +44,7 @@ impl<R: Real> Default for Actuator<R> {
 }
 
 impl<R: Real> Actuator<R> {
-    /// The actuator that applies exactly the controller's u.
+    /// The actuator that applies exactly the controller's u. Cost: none.
     pub fn ideal() -> Self {
         Self {
             delay_samples: 0,
@@ -53,16 +56,25 @@ impl<R: Real> Actuator<R> {
         }
     }
 
-    /// Whether it applies exactly the controller's u and reports nothing (every field at its default).
+    /// Whether it applies exactly the controller's u and reports nothing (every field at its
+    /// default). Cost: a few comparisons.
     pub fn is_ideal(&self) -> bool {
         *self == Self::ideal()
     }
 
     /// Checks the bounds on the fields: the delay at most [`MAX_DELAY_SAMPLES`], each step, rate,
-    /// time constant and limit in [1e-9, 1e9].
+    /// time constant and limit in [1e-9, 1e9], and `reports_applied` only without delay,
+    /// quantization and lag. Cost: a few comparisons.
     pub fn validate(&self) -> Result<(), Error> {
         if self.delay_samples > MAX_DELAY_SAMPLES {
             return Err(Error::OutOfRange { name: "delay_samples", range: "[0, 16]: the actuator's buffer" });
+        }
+        if self.reports_applied && (self.delay_samples > 0 || self.quantization.is_some() || self.lag.is_some()) {
+            return Err(Error::OutOfRange {
+                name: "reports_applied",
+                range: "actuators with only a rate limit and an output limit (a delayed, quantized or lagged u is \
+                        not a limit to wind up against)",
+            });
         }
         let named = [
             (self.quantization, "quantization"),
@@ -85,13 +97,14 @@ pub(crate) struct ActuatorState<R> {
     in_flight: [R; MAX_DELAY_SAMPLES],
     next: usize,
     lag: R,
+    slewed: R,
     held: R,
 }
 
 impl<R: Real> ActuatorState<R> {
     /// At rest at `u`: every command in flight, the lag and the held value equal to it.
     pub(crate) fn at_rest(u: R) -> Self {
-        Self { in_flight: [u; MAX_DELAY_SAMPLES], next: 0, lag: u, held: u }
+        Self { in_flight: [u; MAX_DELAY_SAMPLES], next: 0, lag: u, slewed: u, held: u }
     }
 
     /// The value held over the interval that just ended.
@@ -113,14 +126,18 @@ impl<R: Real> ActuatorState<R> {
             c = (c / q).round() * q;
         }
         if let Some(rate) = actuator.rate_limit {
+            // From the slew stage's own last value, not the lag's output that follows it.
             let step = rate * dt;
-            c = self.held + (c - self.held).clamp(-step, step);
+            c = self.slewed + (c - self.slewed).clamp(-step, step);
+            self.slewed = c;
         }
         if let Some(tau) = actuator.lag {
-            // a(t) = c + (a0 - c) e^(-t / tau): its end and its mean over [0, dt].
-            let decay = (-dt / tau).exp();
+            // a(t) = c + (a0 - c) e^(-t / tau): its end and its mean over [0, dt]; 1 - e^(-dt/tau)
+            // by exp_m1, which keeps its digits where dt << tau (1 - exp cancels there).
+            let settled = -(-dt / tau).exp_m1();
             let gap = self.lag - c;
-            let mean = c + gap * (R::one() - decay) * tau / dt;
+            let decay = R::one() - settled;
+            let mean = c + gap * settled * tau / dt;
             self.lag = c + gap * decay;
             c = mean;
         }
