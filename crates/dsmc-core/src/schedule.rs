@@ -57,7 +57,9 @@ impl<'a, R: Real> Schedule<'a, R> {
             (None, None) => return Err(Error::NotPositive("the number of breakpoints")),
         };
         let w = (p - *p0) / (*p1 - *p0);
-        let mix = |a: R, b: R| a + w * (b - a);
+        // Clamped to [a, b]: a + w (b - a) can round past either end (w rounds to 1 just below p1),
+        // which would give gains outside the range both neighbours were validated in.
+        let mix = |a: R, b: R| (a + w * (b - a)).clamp(a.min(b), a.max(b));
         Ok(Gains {
             kp: mix(low.kp, high.kp),
             ki: mix(low.ki, high.ki),

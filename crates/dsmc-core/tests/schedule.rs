@@ -31,6 +31,24 @@ fn interpolation_is_linear_between_breakpoints_and_held_outside() {
     assert_eq!(s.gains_at(f64::NAN), Err(Error::NonFinite("scheduling variable")));
 }
 
+#[test]
+fn interpolation_stays_between_the_neighbours_where_rounding_would_leave_them() {
+    // Just below p1 the weight rounds to 1 and a + w (b - a) rounds past b: kp from 100 to 1e-6
+    // in f32 gave 0 (below kp's range), in f64 from 1 to 1e-9 gave 9.9999997e-10.
+    let points32 = [-1.0f32, 1.0];
+    let gains32 = [Gains { kp: 100.0f32, ..Gains::paper() }, Gains { kp: 1e-6, ..Gains::paper() }];
+    let s32 = Schedule::new(&points32, &gains32).unwrap();
+    let kp = s32.gains_at(1.0 - f32::EPSILON / 2.0).unwrap().kp;
+    assert!((1e-6..=100.0).contains(&kp), "f32 kp {kp}");
+    let points = [0.0, 1.0];
+    let gains = [Gains { kp: 1.0, ..Gains::paper() }, Gains { kp: 1e-9, ..Gains::paper() }];
+    let s = Schedule::new(&points, &gains).unwrap();
+    for p in [1.0 - f64::EPSILON, 1.0 - f64::EPSILON / 2.0, 0.999_999_999_999] {
+        let kp = s.gains_at(p).unwrap().kp;
+        assert!((1e-9..=1.0).contains(&kp), "f64 kp {kp} at p = {p}");
+    }
+}
+
 /// max |e| over [5, 10] s and the largest |u(t + dt) - u(t)| - |u'(t)| dt, with the gains fixed or
 /// scheduled over the cart mass, which ramps from 1 kg to 2 kg over [4, 4.2] s (a load picked up);
 /// the controller's model is the nominal 1 kg pendulum throughout.
