@@ -239,7 +239,8 @@ impl<R: Real> Config<R> {
                 return Err(Error::NonFinite("model").into());
             }
             let need = (r.r2 - m.f).abs() + d_max;
-            if m.b == R::zero() {
+            // Below the designed config's min_input_gain its first step there would fail.
+            if m.b.abs() < Config::<R>::default_min_input_gain() {
                 return Err(DesignError::Actuator {
                     at: k,
                     required: R::max_value().unwrap_or_else(R::one),
@@ -256,7 +257,7 @@ impl<R: Real> Config<R> {
         if required_input > usable || headroom <= R::zero() {
             return Err(DesignError::Actuator { at: required_at, required: required_input, usable });
         }
-        if start.b == R::zero() {
+        if start.b.abs() < Config::<R>::default_min_input_gain() {
             return Err(Error::SingularInputGain.into());
         }
         let u0 = ((first.reference.r2 - start.f) / start.b).clamp(-usable, usable);
