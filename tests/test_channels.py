@@ -193,7 +193,8 @@ def test_the_old_names_warn_and_still_work():
     with pytest.raises(dsmc.DsmcTypeError, match="number of channels is unknown"):
         multi_controller(dsmc.Gains.paper())
     sim = simulate_multi(c, dsmc.TwoLinkArm(), 0.0, ARM_X0, horizon=0.01, dt=1e-3)
-    np.testing.assert_array_equal(sim.x1, sim.x[:, 0]) and np.testing.assert_array_equal(sim.x2, sim.x[:, 1])
+    np.testing.assert_array_equal(sim.x1, sim.x[:, 0])
+    np.testing.assert_array_equal(sim.x2, sim.x[:, 1])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         dsmc.Controller(channels=2)  # the new names do not warn
