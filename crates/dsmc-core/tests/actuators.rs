@@ -118,6 +118,24 @@ fn an_applied_limit_continues_from_it_and_holds_int_s() {
 }
 
 #[test]
+fn an_applied_u_beyond_its_own_in_the_pushed_direction_holds_nothing() {
+    // The actuator gave more than the controller's u where the law pushes u further: no shortfall,
+    // so nothing is held; u goes on from the applied value and int(s) integrates, int + dt s.
+    let (config, mut c) = frozen_controller(1.0);
+    let (dt, start) = (1e-3, c.state());
+    // A little past its own u, the way the law pushes it (u' falls with u: not too far).
+    let push = frozen_u_dot(&config, start.u, start.integral_s, 1.0).signum();
+    let applied = start.u + 1e-3 * push;
+    let u_dot = frozen_u_dot(&config, applied, start.integral_s, 1.0);
+    assert!(u_dot * push > 0.0, "the law still pushes u the way the actuator went past it");
+    let out = c.step_actuated(&FROZEN, &AT_ZERO, &UNIT, dt, Actuation::Applied(applied)).unwrap();
+    assert!(!out.saturated);
+    assert!((out.u - (applied + dt * u_dot)).abs() <= 1e-12);
+    let s = config.gains.g1 * FROZEN.x1;
+    assert!((c.state().integral_s - (start.integral_s + dt * s)).abs() <= 1e-15);
+}
+
+#[test]
 fn an_applied_u_equal_to_its_own_is_the_plain_step() {
     let (_, mut told) = frozen_controller(1.0);
     let mut plain = told;
@@ -230,21 +248,31 @@ fn implicit_super_twisting_solves_its_discrete_equation() {
 
 #[test]
 fn the_implicit_dsmc_switching_term_lies_within_its_gain() {
-    // On the model the sample's sigma_next = sigma - dt (reaching) - dt chi v; v in [-1, 1].
-    let config = Config {
-        switching: Switching::Sign,
-        discretization: Discretization::Implicit,
-        adaptation: Adaptation::Fixed { chi: 4.0 },
-        ..Config::paper(1.0)
+    // On the model the sample's sigma_next = sigma - dt (reaching) - dt chi v; v in [-1, 1]. The
+    // explicit sgn gives |chi v| = chi at every sample; the implicit v, once sigma is within one
+    // sample's reach, a fraction that lands it on 0: values strictly inside (0, chi) tell them apart.
+    let switching_terms = |discretization| {
+        let config = Config {
+            switching: Switching::Sign,
+            discretization,
+            adaptation: Adaptation::Fixed { chi: 4.0 },
+            ..Config::paper(1.0)
+        };
+        let mut c = Controller::new(config).unwrap();
+        let g = config.gains;
+        let r = run(&mut c, 1e-2, Actuator::ideal()).unwrap();
+        r.iter()
+            .map(|p| {
+                -p.output.u_dot_switching * g.kd * g.g2 * InvertedPendulum::paper().model(p.t, p.x1, p.x2).b
+            })
+            .collect::<Vec<f64>>()
     };
-    let mut c = Controller::new(config).unwrap();
-    let r = run(&mut c, 1e-2, Actuator::ideal()).unwrap();
-    let g = config.gains;
-    for p in &r {
-        let b = InvertedPendulum::paper().model(p.t, p.x1, p.x2).b;
-        let switching = -p.output.u_dot_switching * g.kd * g.g2 * b; // chi v
-        assert!(switching.abs() <= 4.0 * (1.0 + 1e-12), "t {}: chi v = {switching}", p.t);
-    }
+    let implicit = switching_terms(Discretization::Implicit);
+    assert!(implicit.iter().all(|v| v.abs() <= 4.0 * (1.0 + 1e-12)), "|chi v| <= chi");
+    let inside = implicit.iter().filter(|v| v.abs() > 0.04 && v.abs() < 3.96).count();
+    assert!(inside > implicit.len() / 2, "implicit: {inside} of {} strictly inside", implicit.len());
+    let explicit = switching_terms(Discretization::Explicit);
+    assert!(explicit.iter().skip(1).all(|v| (v.abs() - 4.0).abs() <= 1e-9), "explicit: |chi v| = chi");
 }
 
 /// TV(u) and max |e| after 2 s at dt = 1e-2: implicit against explicit.
