@@ -3,7 +3,8 @@
 Run by hand with a release build of dsmc (and a C compiler):
 
     .venv/bin/maturin develop --release && .venv/bin/python benches/ratios.py
-    .venv/bin/python benches/ratios.py --against /tmp/mainvenv/bin/python   # A/B with another build
+    bash benches/venv-at.sh b376f6f /tmp/b376f6f    # a venv with the build at which issue 23 was filed
+    .venv/bin/python benches/ratios.py --against /tmp/b376f6f/bin/python   # A/B (repeatable)
 
 The study is the paper's: 10 s sampled at 1 kHz (10,001 samples), the pendulum of eq. (29) with its
 disturbance, x1d = 0.5 sin t, T = 1 s, an RK4 plant step per sample with u held, the measured x2'.
@@ -22,9 +23,10 @@ of this script, the C port in a child):
 - ``dsmc.sweep`` of the robustness study's grid (5 controllers x 100 pendulums), one thread (the
   process's CPU time per run) and two (runs per second, wall clock).
 
-With ``--against PYTHON`` a second interpreter (another venv with another build of dsmc) runs the
-same rows in a worker process, each row next to this one's (the two taking turns going first),
-so that both builds see the same load; the report adds its medians and this build's speed-up over it. Times are medians over
+With ``--against PYTHON`` (repeatable) another interpreter (another venv with another build of dsmc)
+runs the same rows in a worker process, each row next to this one's (the builds taking turns going
+first), so that all builds see the same load; the report adds its medians and this build's speed-up
+over it. Times are medians over
 ``--rounds`` rounds; the "x C port" column is the median over rounds of the row's time over the C
 port's time in the same round, and "x all-signal port" the same against the all-signal build: the
 like-for-like reference of ``simulate`` with every signal recorded. No assertion here: a benchmark reports, the tests check results.
@@ -196,7 +198,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--runs", type=int, default=40, help="runs of the study per row and round (default 40)")
-    parser.add_argument("--against", metavar="PYTHON", help="another interpreter whose dsmc runs the same rows")
+    parser.add_argument("--against", metavar="PYTHON", action="append", default=[],
+                        help="another interpreter whose dsmc runs the same rows (repeatable)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -205,37 +208,35 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory() as directory:
         binary, all_signals = c_port(Path(directory)), c_port(Path(directory), "-DRECORD_ALL")
-        # Both builds run in worker processes of the same making, so that neither has the
+        # Every build runs in a worker process of the same making, so that none has the
         # driver's objects and imports in its heap.
-        workers = [Worker(sys.executable, args.runs)]
-        if args.against:
-            workers.append(Worker(args.against, args.runs))
-        times: dict[str, list[float]] = {row: [] for row in ("C port", "C port (all signals)", *ROWS)}
-        against: dict[str, list[float]] = {row: [] for row in ROWS}
+        workers = [Worker(python, args.runs) for python in (sys.executable, *args.against)]
+        times: dict[str, list[float]] = {row: [] for row in ("C port", "C port (all signals)")}
+        builds: list[dict[str, list[float]]] = [{row: [] for row in ROWS} for _ in workers]
         for round_ in range(args.rounds):
             times["C port"].append(per_run(binary, args.runs))
             times["C port (all signals)"].append(per_run(all_signals, args.runs))
             for row in ROWS:
-                # The builds take turns going first, so that neither gains from its place.
-                pairs = list(zip(workers, (times, against)))
-                for worker_, record in pairs if round_ % 2 == 0 else pairs[::-1]:
-                    record[row].append(worker_.time(row))
+                # The builds take turns going first, so that none gains from its place.
+                shift = round_ % len(workers)
+                for index in (*range(shift, len(workers)), *range(shift)):
+                    builds[index][row].append(workers[index].time(row))
             print(f"round {round_ + 1} of {args.rounds} done", file=sys.stderr, flush=True)
         for worker_ in workers:
             worker_.close()
-    this, other = workers[0], (workers[1] if args.against else None)
+    times.update(builds[0])
 
     head = subprocess.run(["git", "-C", str(HERE.parent), "rev-parse", "--short", "HEAD"],
                           capture_output=True, text=True).stdout.strip()
-    print(f"repo at {head}; dsmc from {Path(this.dsmc).parent}; load average {os.getloadavg()[0]:.2f};"
+    print(f"repo at {head}; dsmc from {Path(workers[0].dsmc).parent}; load average {os.getloadavg()[0]:.2f};"
           f" {args.rounds} rounds of {args.runs} runs; medians")
-    if other is not None:
-        print(f"against: {args.against} (dsmc from {Path(other.dsmc).parent})")
+    for number, (python, worker_) in enumerate(zip(args.against, workers[1:]), start=1):
+        print(f"against {number}: {python} (dsmc from {Path(worker_.dsmc).parent})")
     print()
     header = "| row | per run | × C port | × all-signal port |"
     rule = "| --- | ---: | ---: | ---: |"
-    if other is not None:
-        header += " against: per run | against: × C port | speed-up over against |"
+    for number in range(1, len(workers)):
+        header += f" against {number}: per run | × C port | speed-up over it |"
         rule += " ---: | ---: | ---: |"
     print(header)
     print(rule)
@@ -244,19 +245,19 @@ def main() -> None:
         ratio = statistics.median(v / base for v, base in zip(values, c))
         ratio_all = statistics.median(v / base for v, base in zip(values, c_all))
         line = f"| {row} | {duration(statistics.median(values))} | {ratio:.2f} | {ratio_all:.2f} |"
-        if other is not None and row in against:
-            theirs = against[row]
-            their_ratio = statistics.median(v / base for v, base in zip(theirs, c))
-            speedup = statistics.median(t / v for v, t in zip(values, theirs))
-            line += f" {duration(statistics.median(theirs))} | {their_ratio:.2f} | {speedup:.2f}x |"
-        elif other is not None:
-            line += " | | |"
+        for other in builds[1:]:
+            if row in other:
+                theirs = other[row]
+                their_ratio = statistics.median(v / base for v, base in zip(theirs, c))
+                speedup = statistics.median(t / v for v, t in zip(values, theirs))
+                line += f" {duration(statistics.median(theirs))} | {their_ratio:.2f} | {speedup:.2f}x |"
+            else:
+                line += " | | |"
         print(line)
-    grid_wall = statistics.median(times["sweep, grid, 2 threads (wall per run)"])
     print()
-    print(f"sweep of the robustness grid, 2 threads: {1 / grid_wall:,.0f} runs/s")
-    if other is not None:
-        print(f"  against: {1 / statistics.median(against['sweep, grid, 2 threads (wall per run)']):,.0f} runs/s")
+    for name, build in zip(("this build", *(f"against {n}" for n in range(1, len(workers)))), builds):
+        grid_wall = statistics.median(build["sweep, grid, 2 threads (wall per run)"])
+        print(f"sweep of the robustness grid, 2 threads, {name}: {1 / grid_wall:,.0f} runs/s")
 
 
 if __name__ == "__main__":
