@@ -204,6 +204,8 @@ impl<R: Real> Controller<R> {
     ///
     /// Errors: as [`Controller::step`], or a non-finite applied u; on any error the controller is
     /// left as it was. Cost: as [`Controller::step`] and a few comparisons.
+    /// Inlined into its caller on a host, as [`ControlLaw::step_actuated`] below (see there).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn step_actuated(
         &mut self,
         m: &Measurement<R>,
@@ -373,6 +375,12 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         Controller::step(self, m, r, model, dt)
     }
 
+    /// Inlined into the simulator's sampled loop on a host: left to LLVM, it is inlined where the
+    /// loop is its only caller (the standalone study) and called where other entry points share
+    /// this instantiation (the Python extension), and the call hands the 20-field `Output` back
+    /// through memory: about 190 instructions a sample of the sampled study on x86-64. Bare
+    /// metal keeps the compiler's choice (see [`evaluate`]).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step_actuated(
         &mut self,
         m: &Measurement<R>,
