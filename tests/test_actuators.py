@@ -94,6 +94,20 @@ def test_actuator_model_in_simulate_and_sweep():
         sampled(dsmc.Smc(), actuator=dsmc.Actuator(limit=1.0, report_applied=True))
 
 
+def test_applied_reaches_the_controller_behind_noise_and_in_a_sweep():
+    # The wrapped controller gets the actuator's report (it was refused as unsupported there):
+    # behind zero noise the run is the clean one to the bit, and a sweep completes with it.
+    a = dsmc.Actuator(limit=3.0, report_applied=True)
+    clean = sampled(dsmc.Controller(), actuator=a)
+    quiet = sampled(dsmc.Controller(), actuator=a, noise=dsmc.MeasurementNoise(seed=3))
+    assert clean.saturated.any(), "the limit binds"
+    for name in ("x", "u", "u_applied", "chi_hat", "saturated"):
+        assert np.array_equal(getattr(clean, name), getattr(quiet, name)), name
+    swept = dsmc.sweep([dsmc.Controller()], [PLANT], REFERENCE, X0, horizon=5.0, dt=1e-3, mode="sampled", actuator=a)
+    assert swept.completed.all()
+    assert swept.final_chi_hat[0, 0] == clean.chi_hat[-1]
+
+
 def test_implicit_baselines_pickle_and_remove_smc_chattering():
     smc = dsmc.Smc(discretization="implicit")
     assert smc.discretization == "implicit" and pickle.loads(pickle.dumps(smc)) == smc

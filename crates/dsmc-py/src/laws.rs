@@ -7,8 +7,8 @@ use dsmc_core::control_law::States;
 use dsmc_core::estimator::Estimated;
 use dsmc_core::noise::{NoiseLevels, Noisy};
 use dsmc_core::{
-    ControlLaw, Controller, Error, Estimator, Instant, Measurement, Model, Output, Plant, Reference,
-    ReferenceValues, Sample, SimConfig, SimError,
+    Actuation, ControlLaw, Controller, Error, Estimator, Instant, Measurement, Model, Output, Plant,
+    Reference, ReferenceValues, Sample, SimConfig, SimError,
 };
 use pyo3::prelude::*;
 
@@ -103,6 +103,18 @@ macro_rules! forward_control_law {
                 dt: f64,
             ) -> Result<Output<f64>, Error> {
                 match self { $(Self::$variant(c) => c.step(m, r, model, dt)),+ }
+            }
+
+            // The variant's own: the trait's default refuses an actuator's report.
+            fn step_actuated(
+                &mut self,
+                m: &Measurement<f64>,
+                r: &ReferenceValues<f64>,
+                model: &Model<f64>,
+                dt: f64,
+                actuation: Actuation<f64>,
+            ) -> Result<Output<f64>, Error> {
+                match self { $(Self::$variant(c) => c.step_actuated(m, r, model, dt, actuation)),+ }
             }
 
             fn begin(&mut self, m: &Measurement<f64>, r: &ReferenceValues<f64>, model: &Model<f64>) -> Result<(), Error> {
