@@ -204,8 +204,6 @@ impl<R: Real> Controller<R> {
     ///
     /// Errors: as [`Controller::step`], or a non-finite applied u; on any error the controller is
     /// left as it was. Cost: as [`Controller::step`] and a few comparisons.
-    /// Inlined into its caller on a host, as [`ControlLaw::step_actuated`] below (see there).
-    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn step_actuated(
         &mut self,
         m: &Measurement<R>,
@@ -375,11 +373,12 @@ impl<R: Real> ControlLaw<R> for Controller<R> {
         Controller::step(self, m, r, model, dt)
     }
 
-    /// Inlined into the simulator's sampled loop on a host: left to LLVM, it is inlined where the
-    /// loop is its only caller (the standalone study) and called where other entry points share
-    /// this instantiation (the Python extension), and the call hands the 20-field `Output` back
-    /// through memory: about 190 instructions a sample of the sampled study on x86-64. Bare
-    /// metal keeps the compiler's choice (see [`evaluate`]).
+    /// Inlined into the simulator's sampled loop on a host. Left to LLVM (`#[inline]` too), it is
+    /// inlined where one loop is its only caller (the standalone study) and called where many
+    /// share the instantiation (the Python extension), the call handing the 20-field `Output`
+    /// back through memory: 117 instructions a sample of the extension's sampled study on x86-64
+    /// (1,684 -> 1,567); the standalone loop, inlined either way, gets 12 more (1,490 -> 1,502).
+    /// Bare metal keeps the compiler's choice (see [`evaluate`]).
     #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step_actuated(
         &mut self,
