@@ -95,8 +95,8 @@ def test_actuator_model_in_simulate_and_sweep():
 
 
 def test_applied_reaches_the_controller_behind_noise_and_in_a_sweep():
-    # The wrapped controller gets the actuator's report (it was refused as unsupported there):
-    # behind zero noise the run is the clean one to the bit, and a sweep completes with it.
+    # The controller behind the noise gets the actuator's report (it was refused as unsupported):
+    # behind zero noise the run is the clean one to the bit, and a sweep's is the same run.
     a = dsmc.Actuator(limit=3.0, report_applied=True)
     clean = sampled(dsmc.Controller(), actuator=a)
     quiet = sampled(dsmc.Controller(), actuator=a, noise=dsmc.MeasurementNoise(seed=3))
