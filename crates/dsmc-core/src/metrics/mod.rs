@@ -56,7 +56,10 @@ pub struct Metrics<R> {
 #[derive(Clone, Copy, Debug)]
 pub struct Accumulator<R> {
     options: MetricsOptions<R>,
-    previous: Option<(R, R, R)>,
+    /// Samples pushed so far (saturating): the first and second take their own path.
+    samples: u64,
+    /// The last sample's (t, e, u), once there is one.
+    previous: (R, R, R),
     iae: R,
     ise: R,
     itae: R,
@@ -67,7 +70,8 @@ pub struct Accumulator<R> {
     control_energy: R,
     max_abs_u: R,
     total_variation_u: R,
-    filter: Option<HighPass<R>>,
+    /// Designed at the second sample, for the step between the first two (at rest before).
+    filter: HighPass<R>,
     high_frequency_energy_u: R,
     previous_hp: R,
 }
@@ -98,12 +102,18 @@ impl<R: Real> HighPass<R> {
         }
     }
 
-    fn push(&mut self, x: R) -> R {
+    /// The filter of no step yet, all zero: a placeholder until the second sample designs one.
+    fn unset() -> Self {
+        let zero = R::zero();
+        Self { dt: zero, b0: zero, a1: zero, a2: zero, x: [zero; 2], y: [zero; 2] }
+    }
+
+    /// The output for the input `x`, and the filter after it. Cost: 7 flops.
+    #[inline(always)]
+    fn push(&self, x: R) -> (R, Self) {
         let two = lit::<R>(2.0);
         let y = self.b0 * (x - two * self.x[0] + self.x[1]) - self.a1 * self.y[0] - self.a2 * self.y[1];
-        self.x = [x, self.x[0]];
-        self.y = [y, self.y[0]];
-        y
+        (y, Self { x: [x, self.x[0]], y: [y, self.y[0]], ..*self })
     }
 }
 
@@ -116,7 +126,8 @@ impl<R: Real> Accumulator<R> {
         let zero = R::zero();
         Ok(Self {
             options,
-            previous: None,
+            samples: 0,
+            previous: (zero, zero, zero),
             iae: zero,
             ise: zero,
             itae: zero,
@@ -127,7 +138,7 @@ impl<R: Real> Accumulator<R> {
             control_energy: zero,
             max_abs_u: zero,
             total_variation_u: zero,
-            filter: None,
+            filter: HighPass::unset(),
             high_frequency_energy_u: zero,
             previous_hp: zero,
         })
@@ -136,72 +147,107 @@ impl<R: Real> Accumulator<R> {
     /// Adds the sample (t, e, u); t must increase with a constant step (to 1e-6 of it), and the
     /// cutoff must lie below the Nyquist frequency 1 / (2 dt). Non-finite values, a step that
     /// changes, or sums that would overflow are errors and leave the accumulator unchanged.
+    /// Cost: about 40 flops and one finite check of the new sums; the new sums are formed in
+    /// locals and stored only once they are checked.
+    #[inline]
     pub fn push(&mut self, t: R, e: R, u: R) -> Result<(), Error> {
-        finite(t, "t")?;
-        finite(e, "e")?;
-        finite(u, "u")?;
-        let mut next = *self;
-        next.add(t, e, u)?;
-        let sums = [next.iae, next.ise, next.itae, next.sum_sq_after, next.control_energy];
-        if !crate::real::all_finite(sums)
-            || !next.total_variation_u.is_finite()
-            || !next.high_frequency_energy_u.is_finite()
-        {
+        if !crate::real::all_finite([t, e, u]) {
+            finite(t, "t")?;
+            finite(e, "e")?;
+            finite(u, "u")?;
+        }
+        match self.samples {
+            0 => self.push_first(t, e, u),
+            1 => self.push_second(t, e, u),
+            _ => {
+                let dt = self.step_to(t)?;
+                if (dt - self.filter.dt).abs() > lit::<R>(1e-6) * self.filter.dt {
+                    return Err(Error::OutOfRange {
+                        name: "time step",
+                        range: "one constant step (to 1e-6 of it)",
+                    });
+                }
+                self.push_pair(t, e, u, dt, self.filter)
+            }
+        }
+    }
+
+    /// The first sample: no step yet, only the sums over samples.
+    #[cold]
+    fn push_first(&mut self, t: R, e: R, u: R) -> Result<(), Error> {
+        let sum_sq_after = self.sum_sq_after_with(t, e);
+        if !sum_sq_after.is_finite() {
             return Err(Error::Overflow("the metrics' sums"));
         }
-        *self = next;
+        self.commit_sample(t, e, u, sum_sq_after);
         Ok(())
     }
 
-    fn add(&mut self, t: R, e: R, u: R) -> Result<(), Error> {
-        let half = lit::<R>(0.5);
-        if let Some((t0, e0, u0)) = self.previous {
-            let dt = t - t0;
-            positive(dt, "time step")?;
-            let filter = match self.filter {
-                Some(filter) => {
-                    if (dt - filter.dt).abs() > lit::<R>(1e-6) * filter.dt {
-                        return Err(Error::OutOfRange {
-                            name: "time step",
-                            range: "one constant step (to 1e-6 of it)",
-                        });
-                    }
-                    filter
-                }
-                None => {
-                    if self.options.cutoff_hz * dt >= lit(0.5) {
-                        return Err(Error::OutOfRange {
-                            name: "cutoff_hz",
-                            range: "(0, 1 / (2 dt)): below the Nyquist frequency of the samples",
-                        });
-                    }
-                    HighPass::new(self.options.cutoff_hz, dt, u0)
-                }
-            };
-            let mut filter = filter;
-            let hp = filter.push(u);
-            self.filter = Some(filter);
-            self.iae += half * dt * (e0.abs() + e.abs());
-            self.ise += half * dt * (e0 * e0 + e * e);
-            self.itae += half * dt * (t0 * e0.abs() + t * e.abs());
-            self.control_energy += half * dt * (u0 * u0 + u * u);
-            self.total_variation_u += (u - u0).abs();
-            self.high_frequency_energy_u += half * dt * (self.previous_hp * self.previous_hp + hp * hp);
-            self.previous_hp = hp;
+    /// The second sample: its step designs the high-pass filter, at rest at the first u.
+    #[cold]
+    fn push_second(&mut self, t: R, e: R, u: R) -> Result<(), Error> {
+        let dt = self.step_to(t)?;
+        if self.options.cutoff_hz * dt >= lit(0.5) {
+            return Err(Error::OutOfRange {
+                name: "cutoff_hz",
+                range: "(0, 1 / (2 dt)): below the Nyquist frequency of the samples",
+            });
         }
+        self.push_pair(t, e, u, dt, HighPass::new(self.options.cutoff_hz, dt, self.previous.2))
+    }
+
+    /// The step from the previous sample to t, > 0.
+    #[inline(always)]
+    fn step_to(&self, t: R) -> Result<R, Error> {
+        positive(t - self.previous.0, "time step")
+    }
+
+    /// The sum of e^2 over t >= after with this sample (unchecked).
+    #[inline(always)]
+    fn sum_sq_after_with(&self, t: R, e: R) -> R {
+        if t >= self.options.after { self.sum_sq_after + e * e } else { self.sum_sq_after }
+    }
+
+    /// The trapezoids between the previous sample and (t, e, u), `dt` apart, through `filter`.
+    #[inline(always)]
+    fn push_pair(&mut self, t: R, e: R, u: R, dt: R, filter: HighPass<R>) -> Result<(), Error> {
+        let half = lit::<R>(0.5);
+        let (t0, e0, u0) = self.previous;
+        let (hp, filter) = filter.push(u);
+        let iae = self.iae + half * dt * (e0.abs() + e.abs());
+        let ise = self.ise + half * dt * (e0 * e0 + e * e);
+        let itae = self.itae + half * dt * (t0 * e0.abs() + t * e.abs());
+        let control_energy = self.control_energy + half * dt * (u0 * u0 + u * u);
+        let total_variation_u = self.total_variation_u + (u - u0).abs();
+        let high = self.high_frequency_energy_u + half * dt * (self.previous_hp * self.previous_hp + hp * hp);
+        let sum_sq_after = self.sum_sq_after_with(t, e);
+        let sums = [iae, ise, itae, sum_sq_after, control_energy, total_variation_u, high];
+        if !crate::real::all_finite(sums) {
+            return Err(Error::Overflow("the metrics' sums"));
+        }
+        (self.iae, self.ise, self.itae, self.control_energy) = (iae, ise, itae, control_energy);
+        (self.total_variation_u, self.high_frequency_energy_u) = (total_variation_u, high);
+        (self.filter, self.previous_hp) = (filter, hp);
+        self.commit_sample(t, e, u, sum_sq_after);
+        Ok(())
+    }
+
+    /// What every sample adds once its sums are checked: the counts, maxima and settling.
+    #[inline(always)]
+    fn commit_sample(&mut self, t: R, e: R, u: R, sum_sq_after: R) {
         if t >= self.options.after {
-            self.sum_sq_after += e * e;
             self.count_after = self.count_after.saturating_add(1);
             self.max_after = self.max_after.max(e.abs());
         }
+        self.sum_sq_after = sum_sq_after;
         if e.abs() > self.options.band {
             self.settled_since = None;
         } else if self.settled_since.is_none() {
             self.settled_since = Some(t);
         }
         self.max_abs_u = self.max_abs_u.max(u.abs());
-        self.previous = Some((t, e, u));
-        Ok(())
+        self.previous = (t, e, u);
+        self.samples = self.samples.saturating_add(1);
     }
 
     /// The metrics of the samples pushed so far.
@@ -237,3 +283,6 @@ pub fn metrics<R: Real>(t: &[R], e: &[R], u: &[R], options: MetricsOptions<R>) -
     }
     Ok(acc.finish())
 }
+
+#[cfg(test)]
+mod reference;
