@@ -27,6 +27,7 @@ mod saturation;
 mod schedule;
 mod simulate;
 mod studies;
+mod tape;
 
 use pyo3::PyClass;
 use pyo3::prelude::*;

@@ -3,6 +3,7 @@
 //! written in Python one after another under it; each run reduced to its metrics as it goes
 //! (nothing is recorded). `dsmc.sweep` (Python) wraps it, and splits the work over an Executor.
 
+use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
@@ -25,6 +26,7 @@ use crate::metrics::{FIELDS, options};
 use crate::plant::{PyInvertedPendulum, PyPlant, state};
 use crate::reference::ReferenceArg;
 use crate::simulate::{count, run_args};
+use crate::tape::{Cursor, Tape};
 
 /// How often the calling thread reports progress and looks for Ctrl-C while the runs go on.
 const POLL: Duration = Duration::from_millis(50);
@@ -34,13 +36,16 @@ const MAX_THREADS: u64 = 256;
 /// The true pendulum seen by the controller through another, nominal one: `actual`'s acceleration
 /// (its disturbance included) is integrated, `model`'s f, b and partials are what the law uses
 /// (None: the pendulum is its own model, and gives model and acceleration from one evaluation).
+/// `times`: the sweep's tape of `actual`'s disturbance time functions, if its frequencies are the
+/// tape's.
 #[derive(Clone, Copy)]
-struct Mismatched {
+struct Mismatched<'a, 't> {
     model: Option<InvertedPendulum<f64>>,
     actual: InvertedPendulum<f64>,
+    times: Option<&'a Cursor<'t, [f64; 2]>>,
 }
 
-impl Plant<f64> for Mismatched {
+impl Plant<f64> for Mismatched<'_, '_> {
     fn model(&self, t: f64, x1: f64, x2: f64) -> Model<f64> {
         self.model.as_ref().unwrap_or(&self.actual).model(t, x1, x2)
     }
@@ -69,7 +74,11 @@ impl Plant<f64> for Mismatched {
 
     #[inline(always)]
     fn time_terms(&self, t: f64) -> TimeTerms<f64> {
-        self.actual.time_terms(t)
+        let disturbance = &self.actual.disturbance;
+        match self.times {
+            Some(tape) => disturbance.time_terms_from(t, tape.get(t, || disturbance.time_functions(t))),
+            None => self.actual.time_terms(t),
+        }
     }
 
     #[inline(always)]
@@ -103,6 +112,36 @@ impl Reference<f64> for Fixed {
             Self::Constant(c) => c.at(t),
         }
     }
+}
+
+/// A [`Fixed`] reference read from the sweep's tape of its values where it has them.
+struct Taped<'a, 't> {
+    fixed: Fixed,
+    values: &'a Cursor<'t, ReferenceValues<f64>>,
+}
+
+impl Reference<f64> for Taped<'_, '_> {
+    #[inline(always)]
+    fn at(&self, t: f64) -> ReferenceValues<f64> {
+        match self.fixed {
+            Fixed::Sine(s) => self.values.get(t, || s.at(t)),
+            Fixed::Constant(c) => c.at(t),
+        }
+    }
+}
+
+/// What the pendulum runs of a sweep share (sampled mode): the reference's values and the
+/// disturbance's time functions at the instants the runs take, recorded by the first run.
+struct Tapes {
+    reference: Tape<ReferenceValues<f64>>,
+    times: Tape<[f64; 2]>,
+    /// The bits of the time functions' two frequencies (those of the first run's pendulum).
+    frequencies: [u64; 2],
+}
+
+/// The bits of a pendulum's disturbance frequencies: runs whose bits are equal share time functions.
+fn frequencies(p: &InvertedPendulum<f64>) -> [u64; 2] {
+    [p.disturbance.time_freq.to_bits(), p.disturbance.input_freq.to_bits()]
 }
 
 /// What one run leaves: its metrics (or why it stopped) and the final switching gain.
@@ -184,7 +223,7 @@ fn results<'py>(
 
 /// A plant of the sweep: a pendulum, run in parallel, or one written in Python, run under the GIL.
 enum SweepPlant<'py> {
-    Pendulum(Mismatched),
+    Pendulum(InvertedPendulum<f64>),
     Python(Bound<'py, PyAny>),
 }
 
@@ -234,7 +273,7 @@ pub fn sweep_local<'py>(
     };
     let plants = items(plants, "plants", |item, _| {
         Ok(match item.cast::<PyInvertedPendulum>() {
-            Ok(p) => SweepPlant::Pendulum(Mismatched { model, actual: p.get().inner }),
+            Ok(p) => SweepPlant::Pendulum(p.get().inner),
             Err(_) => {
                 PyPlant::new(item)?;
                 SweepPlant::Python(item.clone())
@@ -302,8 +341,11 @@ pub fn sweep_local<'py>(
                 }
                 out
             }
-            SweepPlant::Pendulum(p) => match &reference_arg {
-                ReferenceArg::Callable(r) => one(laws[i], p, r, x0, &config, &sensors, options, &mut watch),
+            SweepPlant::Pendulum(actual) => match &reference_arg {
+                ReferenceArg::Callable(r) => {
+                    let plant = Mismatched { model, actual: *actual, times: None };
+                    one(laws[i], &plant, r, x0, &config, &sensors, options, &mut watch)
+                }
                 _ => continue,
             },
         };
@@ -321,7 +363,7 @@ pub fn sweep_local<'py>(
 
     // The pendulums with a Rust reference: in parallel, without the GIL.
     if let Some(fixed) = fixed {
-        let parallel: Vec<(usize, usize, usize, Mismatched)> = tasks
+        let parallel: Vec<(usize, usize, usize, InvertedPendulum<f64>)> = tasks
             .iter()
             .enumerate()
             .filter_map(|(k, &(i, j))| match plants[j] {
@@ -338,17 +380,55 @@ pub fn sweep_local<'py>(
                     .map_err(|e| value_error(format!("threads: could not start the worker threads ({e})")))?,
             ),
         };
-        let run = |&(_, i, j, p): &(usize, usize, usize, Mismatched)| -> Outcome {
+        // In sampled mode every run asks for the reference and the time functions at the same
+        // instants in the same order: the first run records them, the others replay them.
+        let sampled = matches!(config.mode, dsmc_core::Mode::Sampled { .. });
+        let run = |&(_, i, j, p): &(usize, usize, usize, InvertedPendulum<f64>),
+                   reference: &Cursor<'_, ReferenceValues<f64>>,
+                   times: &Cursor<'_, [f64; 2]>,
+                   shared: [u64; 2]|
+         -> Outcome {
             let mut watch = Watch::cancelled_by(&cancel).for_mode(config.mode);
-            let out = one(laws[i], &p, &fixed, x0, &config, &sensors.seeded(seed(j)), options, &mut watch);
+            let sensors = sensors.seeded(seed(j));
+            let out = if sampled {
+                let times = (frequencies(&p) == shared).then_some(times);
+                let plant = Mismatched { model, actual: p, times };
+                let reference = Taped { fixed, values: reference };
+                one(laws[i], &plant, &reference, x0, &config, &sensors, options, &mut watch)
+            } else {
+                let plant = Mismatched { model, actual: p, times: None };
+                one(laws[i], &plant, &fixed, x0, &config, &sensors, options, &mut watch)
+            };
             done.fetch_add(1, Ordering::Relaxed);
             out
         };
         let work = || -> Vec<Outcome> {
-            match &pool {
-                None => parallel.iter().map(run).collect(),
-                Some(pool) => pool.install(|| parallel.par_iter().map(run).collect()),
-            }
+            let Some((first, rest)) = parallel.split_first() else { return Vec::new() };
+            let samples = config.steps + 1;
+            let substeps = match config.mode {
+                dsmc_core::Mode::Sampled { plant_substeps } => plant_substeps as usize,
+                dsmc_core::Mode::Continuous => 0,
+            };
+            let mut tapes = Tapes {
+                reference: Tape::new(if sampled { samples } else { 0 }),
+                times: Tape::new(samples.saturating_mul(3 * substeps)),
+                frequencies: frequencies(&first.3),
+            };
+            let recorded = run(
+                first,
+                &Cursor::Record(RefCell::new(&mut tapes.reference)),
+                &Cursor::Record(RefCell::new(&mut tapes.times)),
+                tapes.frequencies,
+            );
+            let tapes = &tapes;
+            let replay = |task: &(usize, usize, usize, InvertedPendulum<f64>)| {
+                run(task, &Cursor::replay(&tapes.reference), &Cursor::replay(&tapes.times), tapes.frequencies)
+            };
+            let replayed: Vec<Outcome> = match &pool {
+                None => rest.iter().map(replay).collect(),
+                Some(pool) => pool.install(|| rest.par_iter().map(replay).collect()),
+            };
+            std::iter::once(recorded).chain(replayed).collect()
         };
         let (finished, stopped) = py.detach(|| {
             std::thread::scope(|scope| {

@@ -68,13 +68,22 @@ impl<R: Real> Disturbance<R> {
     /// Cost: two transcendental calls.
     #[inline(always)]
     fn time_terms(&self, t: R) -> TimeTerms<R> {
-        TimeTerms {
-            t,
-            values: [
-                self.time_amp * (self.time_freq * t).fast_cos(),
-                self.input_amp * (self.input_freq * t).fast_sin(),
-            ],
-        }
+        self.time_terms_from(t, self.time_functions(t))
+    }
+
+    /// cos(time_freq t) and sin(input_freq t): what the time terms scale, the same for every
+    /// disturbance of these two frequencies (a sweep over pendulums shares them). Cost: one cos,
+    /// one sin.
+    #[inline(always)]
+    pub fn time_functions(&self, t: R) -> [R; 2] {
+        [(self.time_freq * t).fast_cos(), (self.input_freq * t).fast_sin()]
+    }
+
+    /// The plant's time terms at t from [`Disturbance::time_functions`] at t: to the bit those of
+    /// `time_terms(t)` (the pendulum's [`Plant::time_terms`]). Cost: two multiplications.
+    #[inline(always)]
+    pub fn time_terms_from(&self, t: R, [cos_time, sin_input]: [R; 2]) -> TimeTerms<R> {
+        TimeTerms { t, values: [self.time_amp * cos_time, self.input_amp * sin_input] }
     }
 
     /// d as d0 + d1 u given its time terms and cos(x1): d0 = state cos(x1) + time cos(time_freq t),
