@@ -37,12 +37,14 @@ const MAX_THREADS: u64 = 256;
 /// (its disturbance included) is integrated, `model`'s f, b and partials are what the law uses
 /// (None: the pendulum is its own model, and gives model and acceleration from one evaluation).
 /// `times`: the sweep's tape of `actual`'s disturbance time functions, if its frequencies are the
-/// tape's.
+/// tape's. `sees_true_state`: the controller sees (x1, x2) as they are (no noise, no estimator),
+/// so that the simulator uses the model at the true state, which then comes with the acceleration.
 #[derive(Clone, Copy)]
 struct Mismatched<'a, 't> {
     model: Option<InvertedPendulum<f64>>,
     actual: InvertedPendulum<f64>,
     times: Option<&'a Cursor<'t, [f64; 2]>>,
+    sees_true_state: bool,
 }
 
 impl Plant<f64> for Mismatched<'_, '_> {
@@ -93,8 +95,15 @@ impl Plant<f64> for Mismatched<'_, '_> {
         x1: f64,
         x2: f64,
     ) -> (Option<Model<f64>>, Option<AffineAcceleration<f64>>) {
-        let (model, affine) = self.actual.model_and_acceleration_with(time, x1, x2);
-        (if self.model.is_none() { model } else { None }, affine)
+        match &self.model {
+            // The nominal model from the true pendulum's sin_cos of x1 (else `model` computes its own).
+            Some(nominal) if self.sees_true_state => {
+                let (model, affine) = self.actual.nominal_model_and_acceleration_with(nominal, time, x1, x2);
+                (Some(model), Some(affine))
+            }
+            Some(_) => (None, self.actual.model_and_acceleration_with(time, x1, x2).1),
+            None => self.actual.model_and_acceleration_with(time, x1, x2),
+        }
     }
 }
 
@@ -290,6 +299,7 @@ pub fn sweep_local<'py>(
     let args = run_args(horizon, dt, mode, acceleration, plant_substeps, None, noise, estimator, warmup)?;
     let config = SimConfig { actuator: crate::actuator::actuator_arg(actuator)?, ..args.config };
     let sensors = args.sensors;
+    let sees_true_state = !sensors.sampled_only();
     let options = options(after, band, cutoff_hz)?;
     check_up_front(x0, &config, &sensors, options)?;
     let threads = count(threads, "threads", 1..=MAX_THREADS)?;
@@ -343,7 +353,7 @@ pub fn sweep_local<'py>(
             }
             SweepPlant::Pendulum(actual) => match &reference_arg {
                 ReferenceArg::Callable(r) => {
-                    let plant = Mismatched { model, actual: *actual, times: None };
+                    let plant = Mismatched { model, actual: *actual, times: None, sees_true_state };
                     one(laws[i], &plant, r, x0, &config, &sensors, options, &mut watch)
                 }
                 _ => continue,
@@ -392,11 +402,11 @@ pub fn sweep_local<'py>(
             let sensors = sensors.seeded(seed(j));
             let out = if sampled {
                 let times = (frequencies(&p) == shared).then_some(times);
-                let plant = Mismatched { model, actual: p, times };
+                let plant = Mismatched { model, actual: p, times, sees_true_state };
                 let reference = Taped { fixed, values: reference };
                 one(laws[i], &plant, &reference, x0, &config, &sensors, options, &mut watch)
             } else {
-                let plant = Mismatched { model, actual: p, times: None };
+                let plant = Mismatched { model, actual: p, times: None, sees_true_state };
                 one(laws[i], &plant, &fixed, x0, &config, &sensors, options, &mut watch)
             };
             done.fetch_add(1, Ordering::Relaxed);

@@ -161,6 +161,23 @@ impl<R: Real> InvertedPendulum<R> {
         }
     }
 
+    /// `nominal`'s model and this pendulum's true acceleration at (x1, x2), from one sin_cos of
+    /// x1: to the bit `nominal.model(t, x1, x2)` and `self.model_and_acceleration_with(time, x1,
+    /// x2).1`, for a controller whose model is another pendulum. Cost: one sin_cos, two
+    /// divisions, about 65 flops.
+    #[inline(always)]
+    pub fn nominal_model_and_acceleration_with(
+        &self,
+        nominal: &Self,
+        time: &TimeTerms<R>,
+        x1: R,
+        x2: R,
+    ) -> (Model<R>, AffineAcceleration<R>) {
+        let (sin, cos) = x1.fast_sin_cos();
+        let model = self.model_at(sin, cos, x2);
+        (nominal.model_at(sin, cos, x2), self.affine_at(time, &model, cos))
+    }
+
     /// The true acceleration's parts given the model, cos x1 and the disturbance's time terms.
     /// Cost: two flops.
     #[inline(always)]
