@@ -208,9 +208,9 @@ impl Loop {
             Self::NoisyEstimated(n) => *n.inner().inner(),
         }
     }
-    /// [`dsmc_core::simulate_while`] of this loop. The paper's controller on clean sensors, the
-    /// common case, runs as the core's own loop (its step inlined into it); any other law or
-    /// sensors through the enums' dispatch.
+    /// [`dsmc_core::simulate_while`] of this loop. Each law on clean sensors, the common case, runs
+    /// as the core's own loop of that law (its step inlined into it); noisy or estimated sensors
+    /// through the enums' dispatch.
     pub fn simulate_while<P: Plant<f64>, F: Reference<f64>>(
         &mut self,
         plant: &P,
@@ -221,6 +221,11 @@ impl Loop {
     ) -> Result<[f64; 2], SimError<f64>> {
         match self {
             Self::Clean(Law::Paper(c)) => dsmc_core::simulate_while(c, plant, reference, x0, config, record),
+            Self::Clean(Law::Smc(c)) => dsmc_core::simulate_while(c, plant, reference, x0, config, record),
+            Self::Clean(Law::SuperTwisting(c)) => {
+                dsmc_core::simulate_while(c, plant, reference, x0, config, record)
+            }
+            Self::Clean(Law::Pid(c)) => dsmc_core::simulate_while(c, plant, reference, x0, config, record),
             other => dsmc_core::simulate_while(other, plant, reference, x0, config, record),
         }
     }
