@@ -79,13 +79,19 @@ impl<'a> Watch<'a> {
         self
     }
 
-    /// True to go on. Cheap: a counter most samples, the clock every 256, Python every 50 ms.
-    #[inline]
+    /// True to go on. Cheap: a counter most samples (inlined into the caller's loop), the clock
+    /// every 256, Python every 50 ms.
+    #[inline(always)]
     pub fn go_on(&mut self) -> bool {
         self.count += 1;
-        if self.count < self.every {
-            return true;
-        }
+        self.count < self.every || self.look()
+    }
+
+    /// The look every `every` samples: another thread's cancellation, the clock, and Python's
+    /// signals and the hook every 50 ms.
+    #[cold]
+    #[inline(never)]
+    fn look(&mut self) -> bool {
         self.count = 0;
         if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return false;
