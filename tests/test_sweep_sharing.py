@@ -10,6 +10,7 @@ import pytest
 
 import dsmc
 from conftest import X0
+from test_sweep import Mismatched as InPython  # the plant written in Python: swept sharing nothing
 
 PAPER = dsmc.InvertedPendulum.paper()
 FIELDS = ("iae", "ise", "itae", "rms_after", "max_after", "settling_time", "control_energy", "max_abs_u",
@@ -35,19 +36,6 @@ def plants():
         dsmc.InvertedPendulum(disturbance=dsmc.Disturbance(time_freq=2.0, input_freq=0.7)),
         PAPER,
     ]
-
-
-class InPython:
-    """A pendulum as a plant written in Python: swept one run after another, sharing nothing."""
-
-    def __init__(self, actual):
-        self.actual = actual
-
-    def model(self, t, x):
-        return PAPER.model(t, x)
-
-    def acceleration(self, t, x, u):
-        return self.actual.acceleration(t, x, u)
 
 
 def bits(sweep, name, cells):
