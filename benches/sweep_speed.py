@@ -20,6 +20,11 @@ one process, one after the other:
 Each configuration is checked to give the local result bit for bit before it is timed. Timing is
 ``time.perf_counter`` around each sweep, ``--repeats`` times; the table gives the median and the
 range. On a shared machine the numbers move with the load: compare rows of one invocation.
+
+``--sweeps N`` times nothing: it runs the one-thread local sweep N times and exits, for instruction
+counts (a process with N = 1 less one with N = 0, over the grid's runs x 10,001 samples):
+
+    valgrind --tool=callgrind python benches/sweep_speed.py --runs 20 --sweeps 1   # and --sweeps 0
 """
 
 from __future__ import annotations
@@ -71,11 +76,15 @@ def main() -> None:
         help="robustness: the robustness study's grid (default); paper: the paper's study --runs times",
     )
     parser.add_argument("--no-cluster", action="store_true", help="time the local sweep only")
+    parser.add_argument("--sweeps", type=int, help="run the one-thread local sweep this many times, time nothing")
     args = parser.parse_args()
 
     controllers, plants, options = (paper_grid if args.grid == "paper" else grid)(args.runs)
-    total = len(controllers) * len(plants)
     sweep = lambda **kw: dsmc.sweep(controllers, plants, dsmc.Sine.paper(), (0.5, -1.0), **options, **kw)  # noqa: E731
+    if args.sweeps is not None:
+        for _ in range(args.sweeps):
+            sweep(threads=1)
+        return
     local = sweep(threads=1)
     rows = [("local sweep, threads=1", lambda: sweep(threads=1)), ("local sweep, threads=2", lambda: sweep(threads=2))]
     assert sweep(threads=2) == local
