@@ -237,7 +237,7 @@ impl<R: Real> Accumulator<R> {
     fn commit_sample(&mut self, t: R, e: R, u: R, sum_sq_after: R) {
         if t >= self.options.after {
             self.count_after = self.count_after.saturating_add(1);
-            self.max_after = self.max_after.max(e.abs());
+            self.max_after = larger(self.max_after, e.abs());
         }
         self.sum_sq_after = sum_sq_after;
         if e.abs() > self.options.band {
@@ -245,7 +245,7 @@ impl<R: Real> Accumulator<R> {
         } else if self.settled_since.is_none() {
             self.settled_since = Some(t);
         }
-        self.max_abs_u = self.max_abs_u.max(u.abs());
+        self.max_abs_u = larger(self.max_abs_u, u.abs());
         self.previous = (t, e, u);
         self.samples = self.samples.saturating_add(1);
     }
@@ -270,6 +270,13 @@ impl<R: Real> Accumulator<R> {
             high_frequency_energy_u: self.high_frequency_energy_u,
         }
     }
+}
+
+/// max(a, b) of two finite values >= +0 (the maxima start at 0 and take |x| of finite x): what
+/// `a.max(b)` gives there, without its NaN handling. Cost: one comparison.
+#[inline(always)]
+fn larger<R: Real>(a: R, b: R) -> R {
+    if b > a { b } else { a }
 }
 
 /// The metrics of a run given as slices of equal length (t increasing with a constant step).
