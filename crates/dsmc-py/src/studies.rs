@@ -1,7 +1,9 @@
 //! Many closed loops at once, the engine of `dsmc.sweep`: every controller on every plant, the
 //! built-in pendulums in parallel (rayon, here and never in the core) without the GIL, plants
 //! written in Python one after another under it; each run reduced to its metrics as it goes
-//! (nothing is recorded). `dsmc.sweep` (Python) wraps it, and splits the work over an Executor.
+//! (nothing is recorded). In sampled mode the pendulum runs share the reference's values and the
+//! disturbance's time functions, which the first run records on a tape for the others
+//! ([`crate::tape`]). `dsmc.sweep` (Python) wraps it, and splits the work over an Executor.
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
