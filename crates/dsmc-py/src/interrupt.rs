@@ -87,8 +87,8 @@ impl<'a> Watch<'a> {
         self.count < self.every || self.look()
     }
 
-    /// The look every `every` samples: another thread's cancellation, the clock, and Python's
-    /// signals and the hook every 50 ms.
+    /// The look of [`Watch::go_on`] every `every` samples, out of line: the cancellation, the clock,
+    /// and Python's signals and the hook every 50 ms.
     #[cold]
     #[inline(never)]
     fn look(&mut self) -> bool {
