@@ -141,3 +141,27 @@ def test_bad_input_raises_naming_the_culprit(case):
 
 def test_the_valid_base_of_the_bad_inputs_passes():
     assert dsmc.metrics(t=[0.0, 1e-3, 2e-3], e=[0.0, 0.0, 0.0], u=[0.0, 0.0, 0.0]).iae == 0.0
+
+
+def test_long_runs_are_read_in_chunks_in_place_and_agree_with_numpy():
+    """Past the binding's chunk of 16,384 samples (two chunks and a part), from a strided view, a
+    contiguous array, lists and float32 arrays (converted): the same bits for the first two, and the
+    integrals NumPy's trapezoid gives."""
+    n = 2 * 16_384 + 77
+    t = np.arange(n) * 1e-3
+    wide = np.zeros((n, 2))
+    wide[:, 0] = 0.3 * np.cos(5 * t) * np.exp(-t)
+    e_strided, u = wide[:, 0], np.sin(2 * t) + 0.1 * np.sign(np.sin(40 * t))
+    assert not e_strided.flags.c_contiguous
+    m = dsmc.metrics(t, e_strided, u)
+    assert m == dsmc.metrics(t, np.ascontiguousarray(e_strided), u)
+    assert m == dsmc.metrics(t, list(e_strided), u.tolist())
+    e = np.ascontiguousarray(e_strided)
+    assert m.iae == pytest.approx(np.trapezoid(np.abs(e), t), rel=1e-12)
+    assert m.ise == pytest.approx(np.trapezoid(e * e, t), rel=1e-12)
+    assert m.itae == pytest.approx(np.trapezoid(t * np.abs(e), t), rel=1e-12)
+    assert m.control_energy == pytest.approx(np.trapezoid(u * u, t), rel=1e-12)
+    assert m.total_variation_u == pytest.approx(np.abs(np.diff(u)).sum(), rel=1e-12)
+    assert m.max_abs_u == np.abs(u).max()
+    single = dsmc.metrics(t, e.astype(np.float32), u.astype(np.float32))
+    assert single.iae == pytest.approx(m.iae, rel=1e-6)

@@ -753,13 +753,13 @@ def test_issue_25_a_misspelt_option_gets_a_did_you_mean(capsys, argv, suggestion
 
 
 def test_e12_metrics_answers_ctrl_c_during_the_call():
-    """E12: metrics ignored Ctrl-C until the call ended (1.7-7.3 s on 3e7-5e7 samples). Here 2e7
-    samples (about 1 GB with the binding's copies, for a second): the call is timed whole first,
-    then interrupted a quarter of the way in, and must stop long before its end (it looks between
-    the copies of t, e and u and every 50 ms of the accumulation)."""
-    n = 20_000_000
+    """E12: metrics ignored Ctrl-C until the call ended (1.7-7.3 s on 3e7-5e7 samples). Here 6e7
+    samples (t 480 MB; e and u broadcast views, which metrics reads in place, as any float64
+    array): the call is timed whole first, then interrupted a quarter of the way in, and must stop
+    long before its end (it looks between chunks of 16,384 samples)."""
+    n = 60_000_000
     t = np.arange(n) * 1e-3
-    e, u = np.full(n, 0.01), np.ones(n)
+    e, u = np.broadcast_to(0.01, n), np.broadcast_to(1.0, n)
     start = time.monotonic()
     dsmc.metrics(t, e, u)
     whole = time.monotonic() - start

@@ -1,12 +1,61 @@
 //! Performance and chattering metrics of a finished run (the core's `metrics`).
 
 use dsmc_core::metrics::{Accumulator, Metrics, MetricsOptions};
+use pyo3::PyTypeInfo;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
+use std::ops::Range;
+
+use numpy::ndarray::{Axis, Slice};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+
 use crate::convert::{Arg, number_or, real_vector};
-use crate::errors::core_error;
-use crate::interrupt::Watch;
+use crate::errors::{core_error, internal_error};
+
+/// Samples `metrics` reads between two looks for Ctrl-C.
+const CHUNK: usize = 1 << 14;
+
+/// One argument of `metrics`: a 1-D float64 `ndarray`, read in place (any strides), or any other
+/// sequence of numbers, converted (and checked) once.
+enum Column<'py> {
+    Array(Bound<'py, PyArray1<f64>>),
+    Converted(Vec<f64>),
+}
+
+impl<'py> Column<'py> {
+    fn of(obj: &Bound<'py, PyAny>, argument: &str) -> PyResult<Self> {
+        // ndarray itself: a subclass (a masked array, say) goes through the checked conversion.
+        let plain = obj.get_type().is(PyArray1::<f64>::type_object(obj.py()));
+        match obj.cast::<PyArray1<f64>>() {
+            Ok(array) if plain => Ok(Self::Array(array.clone())),
+            _ => real_vector(obj, argument).map(Self::Converted),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Self::Array(array) => array.len(),
+            Self::Converted(values) => values.len(),
+        }
+    }
+
+    /// Replaces `values` with the samples `range`. Cost: one copy of them.
+    fn read(&self, range: Range<usize>, values: &mut Vec<f64>) -> PyResult<()> {
+        values.clear();
+        match self {
+            Self::Array(array) => {
+                let view = array.try_readonly().map_err(internal_error)?;
+                match view.as_slice() {
+                    Ok(all) => values.extend_from_slice(&all[range]),
+                    Err(_) => values.extend(view.as_array().slice_axis(Axis(0), Slice::from(range)).iter()),
+                }
+            }
+            Self::Converted(all) => values.extend_from_slice(&all[range]),
+        }
+        Ok(())
+    }
+}
 
 /// A reader of one metric.
 pub type Reader = fn(&Metrics<f64>) -> f64;
@@ -160,30 +209,27 @@ pub fn metrics(
     band: Arg<'_>,
     cutoff_hz: Arg<'_>,
 ) -> PyResult<PyMetrics> {
-    // Ctrl-C is looked for between the copies too (each of 3e7 samples takes about 0.1 s).
     let py = t.py();
-    let t = real_vector(t, "t")?;
-    py.check_signals()?;
-    let e = real_vector(e, "e")?;
-    py.check_signals()?;
-    let u = real_vector(u, "u")?;
-    py.check_signals()?;
+    let columns = [Column::of(t, "t")?, Column::of(e, "e")?, Column::of(u, "u")?];
     let options = options(after, band, cutoff_hz)?;
-    if t.len() != e.len() || t.len() != u.len() {
+    let n = columns[0].len();
+    if columns.iter().any(|c| c.len() != n) {
         return Err(core_error(dsmc_core::Error::LengthMismatch));
     }
-    // dsmc_core::metrics::metrics sample by sample, answering Ctrl-C about every 50 ms (5e7
-    // samples take seconds).
+    // dsmc_core::metrics::metrics sample by sample, a chunk at a time: NumPy's float64 arrays
+    // are read in place, a chunk copied out while no Python runs, and Ctrl-C is answered
+    // between chunks (5e7 samples take seconds; a chunk well under a millisecond).
     let mut acc = Accumulator::new(options).map_err(core_error)?;
-    let mut watch = Watch::signals();
-    for ((&t, &e), &u) in t.iter().zip(&e).zip(&u) {
-        acc.push(t, e, u).map_err(core_error)?;
-        if !watch.go_on() {
-            return Err(watch
-                .error
-                .take()
-                .unwrap_or_else(|| crate::errors::internal_error("metrics stopped")));
+    let mut chunk = [const { Vec::new() }; 3];
+    for start in (0..n).step_by(CHUNK) {
+        let end = (start + CHUNK).min(n);
+        for (column, values) in columns.iter().zip(&mut chunk) {
+            column.read(start..end, values)?;
         }
+        for ((&t, &e), &u) in chunk[0].iter().zip(&chunk[1]).zip(&chunk[2]) {
+            acc.push(t, e, u).map_err(core_error)?;
+        }
+        py.check_signals()?;
     }
     Ok(acc.finish().into())
 }
