@@ -50,6 +50,9 @@ pub trait ControlLaw<R: Real>: Clone {
     /// [`crate::Controller::step_actuated`]). The default takes [`Actuation::Commanded`] only and
     /// refuses the others with [`Error::Unsupported`]: a law that does not implement the conditioning
     /// must not pretend to. Cost of the default: one [`ControlLaw::step`], or a comparison.
+    /// The default is inlined into its caller on a host, so that a law whose step is inlined
+    /// there too (the baselines') runs inside the simulator's loop.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn step_actuated(
         &mut self,
         m: &Measurement<R>,

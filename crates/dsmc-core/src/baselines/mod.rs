@@ -64,6 +64,10 @@ macro_rules! one_state_control_law {
                 self.held_u()
             }
 
+            /// Inlined into the simulator's sampled loop on a host, as the paper's controller's
+            /// step is ([`crate::Controller`]'s `step_actuated`): called, it handed the 20-field
+            /// `Output` back through memory. Bare metal keeps the compiler's choice.
+            #[cfg_attr(not(target_os = "none"), inline(always))]
             fn step(
                 &mut self,
                 m: &Measurement<R>,

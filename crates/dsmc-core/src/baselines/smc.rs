@@ -82,7 +82,9 @@ impl<R: Real> Smc<R> {
     }
 
     /// The law at one instant, for a sample of period `dt` (`None`: continuous time). Cost: about
-    /// 15 flops, one division (two implicit).
+    /// 15 flops, one division (two implicit). Inlined into the step on a host (see the step's note
+    /// in `baselines`).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn law(
         &self,
         m: &Measurement<R>,
@@ -107,7 +109,8 @@ impl<R: Real> Smc<R> {
 }
 
 impl<R: Real> OneStateLaw<R> for Smc<R> {
-    /// No state: v stays 0.
+    /// No state: v stays 0. Inlined on a host, as `law` is.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn evaluate(
         &self,
         _: R,

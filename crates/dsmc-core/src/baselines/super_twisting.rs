@@ -105,6 +105,8 @@ impl<R: Real> SuperTwisting<R> {
 
     /// The law at v and one instant, with v', for a sample of period `dt` (`None`: continuous
     /// time). Cost: about 20 flops, one sqrt, one division (30 flops, two sqrt, three divisions implicit).
+    /// Inlined into the step on a host (see the step's note in `baselines`).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn law(
         &self,
         v: R,
