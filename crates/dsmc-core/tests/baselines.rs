@@ -5,7 +5,8 @@ mod common;
 use common::SAMPLED;
 use dsmc_core::baselines::{Pid, PidGains, Smc, SmcGains, SuperTwisting, SuperTwistingGains};
 use dsmc_core::{
-    AccelerationSource, ControlLaw, InvertedPendulum, Mode, Sample, SimConfig, Sine, Switching, simulate,
+    AccelerationSource, ControlLaw, Error, InvertedPendulum, Measurement, Mode, Model, ReferenceValues,
+    Sample, SimConfig, Sine, Switching, simulate,
 };
 
 fn run<C: ControlLaw<f64>>(mut c: C, mode: Mode) -> Vec<Sample<f64>> {
@@ -102,4 +103,23 @@ fn pid_respects_its_limit_and_stops_integrating_while_saturated() {
     assert!(r.iter().any(|p| p.output.saturated), "the 8 N limit is reached (unlimited |u| peaks at 15.6 N)");
     // Linear, so it rejects d only partly: e follows d through the closed loop's sensitivity.
     assert!(max_after(&r, 3.0, |p| p.output.e.abs()) < 0.1, "the PID tracks, if loosely");
+}
+
+/// An error e = x1 - x1d that overflows while u stays finite (x1 and x1d near the largest double
+/// with opposite signs; u bounded by sgn(s) or an output limit) is refused with the error the
+/// paper's controller gives, and leaves the controller as it was.
+#[test]
+fn an_overflowing_error_is_refused_and_leaves_the_baseline_unchanged() {
+    fn refused<C: ControlLaw<f64> + PartialEq + std::fmt::Debug + Copy>(mut c: C) {
+        let m = Measurement { x1: 1.5e308, x2: 0.0, acceleration: None };
+        let r = ReferenceValues { r: -1.5e308, ..ReferenceValues::default() };
+        let model = Model { b: 1.0, ..Model::default() };
+        let before = c;
+        assert_eq!(c.step(&m, &r, &model, 1e-3), Err(Error::Overflow("the law's outputs")));
+        assert_eq!(c, before);
+    }
+    refused(Smc::new(SmcGains::paper_like(Switching::Sign), None).unwrap());
+    refused(Smc::new(SmcGains::paper_like(Switching::Saturation { phi: 0.05 }), None).unwrap());
+    refused(SuperTwisting::new(SuperTwistingGains::paper_like(), Some(10.0)).unwrap());
+    refused(Pid::new(PidGains::paper_like(), Some(10.0)).unwrap());
 }

@@ -77,7 +77,7 @@ macro_rules! one_state_control_law {
             ) -> Result<Output<R>, Error> {
                 positive(dt, "dt")?;
                 let (out, v_dot) = self.evaluate(self.v(), m, r, model, Some(dt))?;
-                check_output(&out)?;
+                check_overflow(&out)?;
                 let v = self.v() + dt * v_dot;
                 if !v.is_finite() {
                     return Err(Error::Overflow("controller state"));
@@ -118,7 +118,7 @@ macro_rules! one_state_control_law {
                 model: &Model<R>,
             ) -> Result<(Output<R>, States<R>), Error> {
                 let (out, v_dot) = self.evaluate(s[0], m, r, model, None)?;
-                check_output(&out)?;
+                check_overflow(&out)?;
                 Ok((out, [v_dot, R::zero(), R::zero()]))
             }
 
@@ -135,7 +135,6 @@ one_state_control_law!(Pid);
 
 use crate::control_law::{ControlLaw, Instant, States};
 use crate::error::{Error, finite, positive};
-use crate::law::check_output;
 use crate::manifold::Errors;
 use crate::real::all_finite;
 use crate::{Measurement, Model, Output, Real, ReferenceValues};
@@ -183,6 +182,14 @@ fn equivalent<R: Real>(c: R, err: &Errors<R>, r: &ReferenceValues<R>, model: &Mo
 fn output<R: Real>(u: R, err: &Errors<R>, s: R, gain: R, saturated: bool, m: &Measurement<R>) -> Output<R> {
     let idle = Output::idle(u, err.e, err.e1, m.acceleration.unwrap_or(R::zero()));
     Output { s, sigma: s, chi_hat: gain, saturated, ..idle }
+}
+
+/// Rejects an [`output`] that overflowed from finite inputs, as [`crate::law::check_output`] does
+/// (the same error), from the only fields of it that can: e, e' and s (= sigma). u is checked where
+/// it is formed, the acceleration is the checked measurement's, the rest are zeros and a gain.
+/// Cost: three finite checks, where the full check's 16 were most of them on constant zeros.
+fn check_overflow<R: Real>(out: &Output<R>) -> Result<(), Error> {
+    if all_finite([out.e, out.e_dot, out.s]) { Ok(()) } else { Err(Error::Overflow("the law's outputs")) }
 }
 
 /// Checks a baseline's gain: finite, > 0 and within the range every setting has (see
