@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -165,3 +166,39 @@ def test_long_runs_are_read_in_chunks_in_place_and_agree_with_numpy():
     assert m.max_abs_u == np.abs(u).max()
     single = dsmc.metrics(t, e.astype(np.float32), u.astype(np.float32))
     assert single.iae == pytest.approx(m.iae, rel=1e-6)
+
+
+def test_arrays_that_cannot_be_read_in_place_are_converted_first():
+    """A field of a packed record array (a stride of 12 bytes, not a whole float64) and a
+    misaligned buffer give the metrics of their values, as a contiguous copy does."""
+    n = 3 * 16_384 + 5
+    t = np.arange(n) * 1e-3
+    e, u = 0.2 * np.sin(3 * t), np.cos(t)
+    want = dsmc.metrics(t, e, u)
+    packed = np.zeros(n, dtype=[("e", "f8"), ("k", "i4"), ("u", "f8")])
+    packed["e"], packed["k"], packed["u"] = e, -1, u
+    assert packed["e"].strides == (20,)
+    assert dsmc.metrics(t, packed["e"], packed["u"]) == want
+    misaligned = np.ndarray((n,), dtype=np.float64, buffer=bytearray(8 * n + 1), offset=1)
+    misaligned[:] = e
+    assert not misaligned.flags.aligned
+    assert dsmc.metrics(t, misaligned, u) == want
+
+
+def test_an_array_resized_by_a_signal_handler_mid_call_is_an_error():
+    """Between chunks Python may run (a signal handler); an array it resized is refused, not read."""
+    n = 60_000_000
+    t = np.arange(n) * 1e-3
+    e, u = np.broadcast_to(0.01, n), np.broadcast_to(1.0, n)
+
+    def handler(signum, frame):
+        t.resize(1000, refcheck=False)
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, 0.05)
+    try:
+        with pytest.raises(dsmc.DsmcError, match="t changed shape while metrics read it"):
+            dsmc.metrics(t, e, u)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)

@@ -174,10 +174,10 @@ fn read(
         if got != shape {
             return Err(shape_error(argument, expected, &format!("an array of shape {got:?}")));
         }
-        // copy=False: a float64 array is copied once, by to_vec, not twice (3e7 samples: 0.3 s less).
-        let kwargs = pyo3::types::PyDict::new(obj.py());
-        kwargs.set_item("copy", false)?;
-        let flat = array.call_method("astype", ("float64",), Some(&kwargs))?.call_method0("ravel")?;
+        // numpy.require copies only what is not already C-contiguous, aligned native float64, so
+        // such an array is copied once, by to_vec, not twice (3e7 samples: 0.3 s less).
+        let numpy = obj.py().import("numpy")?;
+        let flat = numpy.call_method1("require", (array, "float64", ("C", "A")))?.call_method0("ravel")?;
         let flat = flat.cast_into::<PyArray1<f64>>()?;
         out.extend(flat.to_vec()?);
         return Ok(());

@@ -8,43 +8,57 @@ use pyo3::types::{PyDict, PyTuple};
 use std::ops::Range;
 
 use numpy::ndarray::{Axis, Slice};
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
 
 use crate::convert::{Arg, number_or, real_vector};
-use crate::errors::{core_error, internal_error};
+use crate::errors::{core_error, internal_error, value_error};
 
 /// Samples `metrics` reads between two looks for Ctrl-C.
 const CHUNK: usize = 1 << 14;
 
-/// One argument of `metrics`: a 1-D float64 `ndarray`, read in place (any strides), or any other
+/// One argument of `metrics`: a 1-D float64 `ndarray` read in place, with its length, or any other
 /// sequence of numbers, converted (and checked) once.
 enum Column<'py> {
-    Array(Bound<'py, PyArray1<f64>>),
+    Array(Bound<'py, PyArray1<f64>>, usize),
     Converted(Vec<f64>),
 }
 
 impl<'py> Column<'py> {
     fn of(obj: &Bound<'py, PyAny>, argument: &str) -> PyResult<Self> {
-        // ndarray itself: a subclass (a masked array, say) goes through the checked conversion.
-        let plain = obj.get_type().is(PyArray1::<f64>::type_object(obj.py()));
         match obj.cast::<PyArray1<f64>>() {
-            Ok(array) if plain => Ok(Self::Array(array.clone())),
+            Ok(array) if Self::in_place(array)? => Ok(Self::Array(array.clone(), array.len())),
             _ => real_vector(obj, argument).map(Self::Converted),
         }
     }
 
+    /// Whether `array` can be read where it is: an `ndarray` itself (a subclass, a masked array
+    /// say, goes through the checked conversion), 1-D, float64 in this machine's byte order,
+    /// aligned, its stride a whole number of elements (a field of a packed record array is not).
+    fn in_place(array: &Bound<'py, PyArray1<f64>>) -> PyResult<bool> {
+        let plain = array.get_type().is(PyArray1::<f64>::type_object(array.py()));
+        Ok(plain
+            && array.ndim() == 1
+            && array.dtype().is_equiv_to(&numpy::dtype::<f64>(array.py()))
+            && array.strides()[0] % size_of::<f64>() as isize == 0
+            && array.getattr("flags")?.getattr("aligned")?.extract::<bool>()?)
+    }
+
     fn len(&self) -> usize {
         match self {
-            Self::Array(array) => array.len(),
+            Self::Array(_, n) => *n,
             Self::Converted(values) => values.len(),
         }
     }
 
-    /// Replaces `values` with the samples `range`. Cost: one copy of them.
-    fn read(&self, range: Range<usize>, values: &mut Vec<f64>) -> PyResult<()> {
+    /// Replaces `values` with the samples `range`. Cost: one copy of them. An array that a signal
+    /// handler resized or reshaped since the call began is an error.
+    fn read(&self, argument: &str, range: Range<usize>, values: &mut Vec<f64>) -> PyResult<()> {
         values.clear();
         match self {
-            Self::Array(array) => {
+            Self::Array(array, n) => {
+                if !Self::in_place(array)? || array.len() != *n {
+                    return Err(value_error(format!("{argument} changed shape while metrics read it")));
+                }
                 let view = array.try_readonly().map_err(internal_error)?;
                 match view.as_slice() {
                     Ok(all) => values.extend_from_slice(&all[range]),
@@ -210,7 +224,12 @@ pub fn metrics(
     cutoff_hz: Arg<'_>,
 ) -> PyResult<PyMetrics> {
     let py = t.py();
-    let columns = [Column::of(t, "t")?, Column::of(e, "e")?, Column::of(u, "u")?];
+    // Ctrl-C is looked for between the conversions too (a list of 3e7 numbers takes a second).
+    let mut columns = Vec::with_capacity(3);
+    for (obj, argument) in [(t, "t"), (e, "e"), (u, "u")] {
+        columns.push(Column::of(obj, argument)?);
+        py.check_signals()?;
+    }
     let options = options(after, band, cutoff_hz)?;
     let n = columns[0].len();
     if columns.iter().any(|c| c.len() != n) {
@@ -223,8 +242,8 @@ pub fn metrics(
     let mut chunk = [const { Vec::new() }; 3];
     for start in (0..n).step_by(CHUNK) {
         let end = (start + CHUNK).min(n);
-        for (column, values) in columns.iter().zip(&mut chunk) {
-            column.read(start..end, values)?;
+        for ((column, values), argument) in columns.iter().zip(&mut chunk).zip(["t", "e", "u"]) {
+            column.read(argument, start..end, values)?;
         }
         for ((&t, &e), &u) in chunk[0].iter().zip(&chunk[1]).zip(&chunk[2]) {
             acc.push(t, e, u).map_err(core_error)?;
