@@ -231,7 +231,7 @@ impl<T: Copy> Column<'_, T> {
 /// t and saturated), in SIGNALS order.
 macro_rules! each_f64_signal {
     ($apply:ident) => {
-        $apply!(
+        $apply! {
             x,
             u,
             u_applied,
@@ -249,7 +249,7 @@ macro_rules! each_f64_signal {
             chi_hat_dot,
             reference,
             terminal
-        )
+        }
     };
 }
 
@@ -1028,32 +1028,15 @@ pub fn count(
     }
 }
 
-crate::pickle::pickle_record!(
-    Simulation,
-    checked by check_shapes,
-    [
-        t,
-        x,
-        u,
-        u_applied,
-        u_dot,
-        u_dot_equivalent,
-        u_dot_reaching,
-        u_dot_switching,
-        e,
-        e_dot,
-        acceleration,
-        s,
-        s_dot,
-        sigma,
-        chi_hat,
-        chi_hat_dot,
-        saturated,
-        saturated_share,
-        reference,
-        terminal,
-        controller,
-        settings,
-        windows,
-    ]
-);
+/// The pickle of a Simulation: every recorded signal (one list, `each_f64_signal!`), t, the
+/// saturation and what the run kept, by name.
+macro_rules! pickle_simulation {
+    ($($signal:ident),*) => {
+        crate::pickle::pickle_record!(
+            Simulation,
+            checked by check_shapes,
+            [t, $($signal,)* saturated, saturated_share, controller, settings, windows]
+        );
+    };
+}
+each_f64_signal!(pickle_simulation);
